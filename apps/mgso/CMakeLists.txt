@@ -1,0 +1,7 @@
+# The `mgso` command line: one binary, one file per subcommand, no logic of its own beyond
+# parsing options and calling the library.
+add_executable(mgso
+  main.cc
+  command_calib.cc)
+target_include_directories(mgso PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(mgso PRIVATE mgso::util mgso::camera CLI11::CLI11 mgso_compile_options)

@@ -1,0 +1,25 @@
+#pragma once
+// Subcommands of the `mgso` binary. Each Register* adds its CLI11 subcommand and returns
+// the function that runs it after parsing (returning the process exit status).
+
+#include <functional>
+
+#include <CLI/App.hpp>
+
+namespace mgso::app {
+
+using CommandRunner = std::function<int()>;
+
+struct Command {
+  CLI::App* subcommand = nullptr;  // owned by the parent CLI::App
+  CommandRunner run;
+};
+
+// Exit statuses shared by every command.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;  // bad input or a failed run (message printed)
+inline constexpr int kExitUsage = 2;    // unknown subcommand or bad option
+
+Command RegisterCalibCommand(CLI::App& app);
+
+}  // namespace mgso::app

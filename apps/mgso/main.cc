@@ -1,0 +1,61 @@
+// mgso: monocular dense SLAM (DSO-style photometric odometry + 3D Gaussian Splatting).
+// Usage: mgso <command> [options]; `mgso --help` lists the commands.
+
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "mgso/util/error.h"
+#include "mgso/util/log.h"
+
+#include "apps/mgso/commands.h"
+
+namespace {
+
+int RunMain(int argc, char** argv) {
+  using namespace mgso::app;
+  CLI::App app{
+      "MGSO: monocular real-time dense SLAM. A direct photometric odometry (DSO) tracks one RGB "
+      "camera; its dense point clouds seed a 3D Gaussian Splatting map."};
+  app.require_subcommand(1);
+  app.fallthrough();
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
+      ->capture_default_str();
+
+  const std::vector<Command> commands = {
+      RegisterCalibCommand(app),
+  };
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the message (and usage) to stderr
+    return kExitUsage;
+  }
+
+  try {
+    mgso::ConfigureLogging(log_level);
+    for (const Command& command : commands) {
+      if (command.subcommand->parsed()) return command.run();
+    }
+    return kExitUsage;
+  } catch (const mgso::InputError& e) {
+    std::fprintf(stderr, "mgso: error: %s\n", e.what());
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mgso: internal error: %s\n", e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return RunMain(argc, argv); }

@@ -1,0 +1,3 @@
+# Google Benchmark programs: build/bin/mgso_<name>_bench. Speed is reported here, never
+# asserted in tests (shared, noisy machines).
+mgso_add_benchmark(NAME image SRCS image_bench.cc DEPS mgso::image)

@@ -1,0 +1,135 @@
+#include "mgso/image/image_io.h"
+
+#include <fstream>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "mgso/image/opencv_bridge.h"
+
+namespace mgso {
+namespace {
+
+cv::Mat ReadRaw(const std::filesystem::path& path, int flags) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "file does not exist");
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string(), "not a file");
+  // Decode from memory so that a truncated file is an error, not a silently short image.
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) throw InputError(path.string(), "cannot be read");
+  if (bytes.empty()) throw InputError(path.string(), "is empty");
+  cv::Mat mat;
+  try {
+    mat = cv::imdecode(bytes, flags);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string(), std::string("cannot be decoded as an image: ") + e.what());
+  }
+  if (mat.empty()) {
+    throw InputError(path.string(), "cannot be decoded as an image (corrupt or truncated?)");
+  }
+  return mat;
+}
+
+void FillInfo(const cv::Mat& mat, ReadImageInfo* info) {
+  if (info == nullptr) return;
+  info->source_channels = mat.channels();
+  info->source_depth_bits = mat.depth() == CV_16U ? 16 : 8;
+}
+
+cv::Mat To8Bit(const cv::Mat& mat) {
+  if (mat.depth() == CV_8U) return mat;
+  cv::Mat out;
+  mat.convertTo(out, CV_8U, mat.depth() == CV_16U ? 1.0 / 257.0 : 1.0);
+  return out;
+}
+
+void WriteEncoded(const std::filesystem::path& path, const cv::Mat& mat) {
+  std::string ext = path.extension().string();
+  if (ext.empty()) throw InputError(path.string(), "has no file extension to choose a format");
+  std::vector<unsigned char> bytes;
+  try {
+    if (!cv::imencode(ext, mat, bytes)) throw InputError(path.string(), "cannot encode image");
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string(), std::string("cannot encode image: ") + e.what());
+  }
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path.string(), "cannot be opened for writing");
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  if (!out) throw InputError(path.string(), "write failed");
+}
+
+}  // namespace
+
+ImageRgb8 ReadImageRgb(const std::filesystem::path& path, ReadImageInfo* info) {
+  const cv::Mat raw = ReadRaw(path, cv::IMREAD_UNCHANGED);
+  FillInfo(raw, info);
+  cv::Mat bgr = To8Bit(raw);
+  cv::Mat rgb;
+  switch (bgr.channels()) {
+    case 1:
+      cv::cvtColor(bgr, rgb, cv::COLOR_GRAY2RGB);
+      break;
+    case 3:
+      cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+      break;
+    case 4:
+      cv::cvtColor(bgr, rgb, cv::COLOR_BGRA2RGB);
+      break;
+    default:
+      throw InputError(path.string(),
+                       "unsupported channel count " + std::to_string(bgr.channels()));
+  }
+  return FromCvMat<std::uint8_t, 3>(rgb);
+}
+
+ImageU8 ReadImageGray(const std::filesystem::path& path, ReadImageInfo* info) {
+  const cv::Mat raw = ReadRaw(path, cv::IMREAD_UNCHANGED);
+  FillInfo(raw, info);
+  cv::Mat bgr = To8Bit(raw);
+  cv::Mat gray;
+  switch (bgr.channels()) {
+    case 1:
+      gray = bgr;
+      break;
+    case 3:
+      cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+      break;
+    case 4:
+      cv::cvtColor(bgr, gray, cv::COLOR_BGRA2GRAY);
+      break;
+    default:
+      throw InputError(path.string(),
+                       "unsupported channel count " + std::to_string(bgr.channels()));
+  }
+  return FromCvMat<std::uint8_t, 1>(gray);
+}
+
+ImageU16 ReadImageU16(const std::filesystem::path& path) {
+  cv::Mat raw = ReadRaw(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+  if (raw.depth() == CV_8U) raw.convertTo(raw, CV_16U);
+  if (raw.depth() != CV_16U || raw.channels() != 1) {
+    throw InputError(path.string(), "expected a single-channel 8- or 16-bit image");
+  }
+  return FromCvMat<std::uint16_t, 1>(raw);
+}
+
+void WriteImage(const std::filesystem::path& path, const ImageU8& image) {
+  WriteEncoded(path, AsCvMat(image));
+}
+
+void WriteImage(const std::filesystem::path& path, const ImageRgb8& image) {
+  cv::Mat bgr;
+  cv::cvtColor(AsCvMat(image), bgr, cv::COLOR_RGB2BGR);
+  WriteEncoded(path, bgr);
+}
+
+void WriteImage(const std::filesystem::path& path, const ImageU16& image) {
+  WriteEncoded(path, AsCvMat(image));
+}
+
+}  // namespace mgso

@@ -1,0 +1,33 @@
+#include "mgso/util/timer.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace mgso {
+
+void TimingStats::Add(std::string_view name, double ms) {
+  auto it = entries_.find(name);
+  if (it == entries_.end()) it = entries_.emplace(std::string(name), TimingEntry{}).first;
+  TimingEntry& entry = it->second;
+  ++entry.count;
+  entry.total_ms += ms;
+  entry.max_ms = std::max(entry.max_ms, ms);
+}
+
+const TimingEntry* TimingStats::Find(std::string_view name) const {
+  const auto it = entries_.find(name);
+  return it == entries_.end() ? nullptr : &it->second;
+}
+
+std::string TimingStats::Summary() const {
+  std::string out;
+  char line[256];
+  for (const auto& [name, e] : entries_) {
+    std::snprintf(line, sizeof(line), "%s: n=%d mean=%.3fms max=%.3fms total=%.3fs\n", name.c_str(),
+                  e.count, e.MeanMs(), e.max_ms, e.total_ms / 1e3);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace mgso

@@ -1,0 +1,58 @@
+#pragma once
+// Wall-clock timing: a stopwatch, named accumulators, and a scoped timer that adds the
+// time of a block to an accumulator. A TimingStats belongs to one thread (no locking).
+
+#include <chrono>
+#include <map>
+#include <string>
+#include <string_view>
+
+namespace mgso {
+
+class Stopwatch {
+ public:
+  using Clock = std::chrono::steady_clock;
+  Stopwatch() : start_(Clock::now()) {}
+  void Restart() { start_ = Clock::now(); }
+  double ElapsedSeconds() const {
+    return std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+  double ElapsedMs() const { return 1e3 * ElapsedSeconds(); }
+
+ private:
+  Clock::time_point start_;
+};
+
+struct TimingEntry {
+  int count = 0;
+  double total_ms = 0.0;
+  double max_ms = 0.0;
+  double MeanMs() const { return count > 0 ? total_ms / count : 0.0; }
+};
+
+class TimingStats {
+ public:
+  void Add(std::string_view name, double ms);
+  const std::map<std::string, TimingEntry, std::less<>>& entries() const { return entries_; }
+  const TimingEntry* Find(std::string_view name) const;
+  // One line per entry: "name: n=.. mean=..ms max=..ms total=..s".
+  std::string Summary() const;
+
+ private:
+  std::map<std::string, TimingEntry, std::less<>> entries_;
+};
+
+class ScopedTimer {
+ public:
+  ScopedTimer(TimingStats& stats, std::string_view name) : stats_(stats), name_(name) {}
+  ~ScopedTimer() { stats_.Add(name_, watch_.ElapsedMs()); }
+  ScopedTimer(const ScopedTimer&) = delete;
+  ScopedTimer& operator=(const ScopedTimer&) = delete;
+
+ private:
+  TimingStats& stats_;
+  std::string name_;
+  Stopwatch watch_;
+};
+
+}  // namespace mgso
