@@ -42,12 +42,12 @@ namespace internal {
 
 // Checks an internal invariant; on failure throws InternalError with the location.
 // Usage: MGSO_CHECK(n > 0, "need at least one point, got " << n);
-#define MGSO_CHECK(condition, message)  /* NOLINT(bugprone-macro-parentheses) */                                  \
-  do {                                                                    \
-    if (!(condition)) {                                                   \
-      std::ostringstream mgso_check_stream_;                              \
-      mgso_check_stream_ << message;                                      \
-      ::mgso::internal::ThrowCheckFailure(#condition, __FILE__, __LINE__, \
-                                          mgso_check_stream_.str());      \
-    }                                                                     \
+#define MGSO_CHECK(condition, message) /* NOLINT(bugprone-macro-parentheses) */ \
+  do {                                                                          \
+    if (!(condition)) {                                                         \
+      std::ostringstream mgso_check_stream_;                                    \
+      mgso_check_stream_ << message;                                            \
+      ::mgso::internal::ThrowCheckFailure(#condition, __FILE__, __LINE__,       \
+                                          mgso_check_stream_.str());            \
+    }                                                                           \
   } while (false)
