@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs MGSO's main job on the built-in default input.
-# (Foundation stage: reads the bundled EuRoC cam0 calibration and prints the undistorted
-# camera; the dataset and SLAM stages extend this to the full run.)
+# Sets up, builds and runs MGSO's main job on the built-in default input: the default
+# synthetic sequence (room scene, 300 frames, 640×480, 30 fps) generated into out/default.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
 BUILD_DIR=${MGSO_BUILD_DIR:-build}
-"$BUILD_DIR/bin/mgso" calib config/euroc_cam0.txt
+MGSO="$BUILD_DIR/bin/mgso"
+"$MGSO" synth out/default
+"$MGSO" info out/default

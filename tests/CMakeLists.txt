@@ -14,3 +14,5 @@ function(mgso_add_e2e_test name)
 endfunction()
 
 mgso_add_e2e_test(cli_test)
+mgso_add_e2e_test(info_test mgso::image)
+mgso_add_e2e_test(synth_reprojection_test mgso::io mgso::camera)

@@ -2,6 +2,8 @@
 # parsing options and calling the library.
 add_executable(mgso
   main.cc
-  command_calib.cc)
+  command_calib.cc
+  command_info.cc
+  command_synth.cc)
 target_include_directories(mgso PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(mgso PRIVATE mgso::util mgso::camera CLI11::CLI11 mgso_compile_options)
+target_link_libraries(mgso PRIVATE mgso::util mgso::camera mgso::io mgso::synth CLI11::CLI11 mgso_compile_options)

@@ -21,5 +21,7 @@ inline constexpr int kExitFailure = 1;  // bad input or a failed run (message pr
 inline constexpr int kExitUsage = 2;    // unknown subcommand or bad option
 
 Command RegisterCalibCommand(CLI::App& app);
+Command RegisterInfoCommand(CLI::App& app);
+Command RegisterSynthCommand(CLI::App& app);
 
 }  // namespace mgso::app

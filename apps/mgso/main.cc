@@ -28,6 +28,8 @@ int RunMain(int argc, char** argv) {
 
   const std::vector<Command> commands = {
       RegisterCalibCommand(app),
+      RegisterInfoCommand(app),
+      RegisterSynthCommand(app),
   };
 
   try {

@@ -12,26 +12,34 @@
 namespace mgso {
 namespace {
 
-cv::Mat ReadRaw(const std::filesystem::path& path, int flags) {
+std::vector<std::uint8_t> ReadBytes(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "file does not exist");
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string(), "not a file");
-  // Decode from memory so that a truncated file is an error, not a silently short image.
   std::ifstream in(path, std::ios::binary);
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                  std::istreambuf_iterator<char>());
   if (!in.good() && !in.eof()) throw InputError(path.string(), "cannot be read");
-  if (bytes.empty()) throw InputError(path.string(), "is empty");
+  return bytes;
+}
+
+// Decoding from memory makes a truncated file an error, not a silently short image.
+cv::Mat DecodeRaw(const std::vector<std::uint8_t>& bytes, const std::string& source, int flags) {
+  if (bytes.empty()) throw InputError(source, "is empty");
   cv::Mat mat;
   try {
     mat = cv::imdecode(bytes, flags);
   } catch (const cv::Exception& e) {
-    throw InputError(path.string(), std::string("cannot be decoded as an image: ") + e.what());
+    throw InputError(source, std::string("cannot be decoded as an image: ") + e.what());
   }
   if (mat.empty()) {
-    throw InputError(path.string(), "cannot be decoded as an image (corrupt or truncated?)");
+    throw InputError(source, "cannot be decoded as an image (corrupt or truncated?)");
   }
   return mat;
+}
+
+cv::Mat ReadRaw(const std::filesystem::path& path, int flags) {
+  return DecodeRaw(ReadBytes(path), path.string(), flags);
 }
 
 void FillInfo(const cv::Mat& mat, ReadImageInfo* info) {
@@ -66,9 +74,21 @@ void WriteEncoded(const std::filesystem::path& path, const cv::Mat& mat) {
 }  // namespace
 
 ImageRgb8 ReadImageRgb(const std::filesystem::path& path, ReadImageInfo* info) {
-  const cv::Mat raw = ReadRaw(path, cv::IMREAD_UNCHANGED);
+  return DecodeImageRgb(ReadBytes(path), path.string(), info);
+}
+
+ImageRgb8 DecodeImageRgb(const std::vector<std::uint8_t>& bytes, const std::string& source,
+                         ReadImageInfo* info) {
+  const cv::Mat raw = DecodeRaw(bytes, source, cv::IMREAD_UNCHANGED);
   FillInfo(raw, info);
-  cv::Mat bgr = To8Bit(raw);
+  return CvMatToRgb8(raw, source);
+}
+
+ImageRgb8 CvMatToRgb8(const cv::Mat& mat, const std::string& source) {
+  if (mat.depth() != CV_8U && mat.depth() != CV_16U) {
+    throw InputError(source, "unsupported pixel type (expected 8- or 16-bit)");
+  }
+  const cv::Mat bgr = To8Bit(mat);
   cv::Mat rgb;
   switch (bgr.channels()) {
     case 1:
@@ -81,8 +101,7 @@ ImageRgb8 ReadImageRgb(const std::filesystem::path& path, ReadImageInfo* info) {
       cv::cvtColor(bgr, rgb, cv::COLOR_BGRA2RGB);
       break;
     default:
-      throw InputError(path.string(),
-                       "unsupported channel count " + std::to_string(bgr.channels()));
+      throw InputError(source, "unsupported channel count " + std::to_string(bgr.channels()));
   }
   return FromCvMat<std::uint8_t, 3>(rgb);
 }

@@ -3,6 +3,7 @@
 // OpenCV headers stay out of the public headers.
 
 #include <cstring>
+#include <string>
 
 #include <opencv2/core.hpp>
 
@@ -39,5 +40,9 @@ Image<T, C> FromCvMat(const cv::Mat& mat) {
   for (int y = 0; y < mat.rows; ++y) std::memcpy(image.row(y), mat.ptr(y), row_bytes);
   return image;
 }
+
+// Any 8- or 16-bit OpenCV image (gray, BGR or BGRA, as imread and VideoCapture give them) as
+// RGB; 16-bit values are scaled to 8 bits. InputError(source, ...) for other layouts.
+ImageRgb8 CvMatToRgb8(const cv::Mat& mat, const std::string& source);
 
 }  // namespace mgso

@@ -1,0 +1,92 @@
+#include "mgso/io/dataset_files.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <string_view>
+
+#include "mgso/io/config.h"
+#include "mgso/io/euroc_files.h"
+#include "mgso/io/text_lines.h"
+#include "mgso/io/trajectory.h"
+#include "mgso/util/error.h"
+
+namespace mgso::io {
+
+std::filesystem::path NormalizedPath(const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::path absolute = std::filesystem::weakly_canonical(path, ec);
+  if (ec) absolute = std::filesystem::absolute(path, ec).lexically_normal();
+  while (!absolute.empty() && absolute.filename().empty() && absolute != absolute.root_path()) {
+    absolute = absolute.parent_path();
+  }
+  return absolute;
+}
+
+std::string SequenceName(const std::filesystem::path& path) {
+  return NormalizedPath(path).filename().string();
+}
+
+std::optional<CalibrationFile> FindCalibrationFile(const std::filesystem::path& folder,
+                                                   const DatasetOptions& options) {
+  std::error_code ec;
+  if (!options.calibration.empty()) {
+    if (!std::filesystem::exists(options.calibration, ec)) {
+      throw InputError(options.calibration, "calibration file does not exist");
+    }
+    return CalibrationFile{ReadDsoCameraFile(options.calibration), options.calibration};
+  }
+  const std::filesystem::path beside = folder / "camera.txt";
+  if (std::filesystem::is_regular_file(beside, ec)) {
+    return CalibrationFile{ReadDsoCameraFile(beside.string()), beside.string()};
+  }
+  return std::nullopt;
+}
+
+std::vector<TimedPose> ReadGroundTruthFile(const std::filesystem::path& path) {
+  const std::string text = ReadTextFile(path);
+  const std::vector<TextLine> lines = SplitDataLines(text);
+  if (lines.empty()) throw InputError(path.string(), "ground-truth file has no poses");
+  if (lines.front().text.find(',') != std::string::npos) {
+    return ParseEurocPoseCsv(text, path.string());
+  }
+  return ParseTumTrajectory(text, path.string());
+}
+
+bool IsImageFileName(const std::filesystem::path& path) {
+  static constexpr std::array<std::string_view, 10> kExtensions = {
+      ".png", ".jpg", ".jpeg", ".bmp", ".pgm", ".ppm", ".pnm", ".tif", ".tiff", ".webp"};
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return std::find(kExtensions.begin(), kExtensions.end(), extension) != kExtensions.end();
+}
+
+std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& folder) {
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    if (entry.is_regular_file(ec) && IsImageFileName(entry.path())) files.push_back(entry.path());
+  }
+  if (ec) throw InputError(folder.string(), "cannot be listed: " + ec.message());
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return a.filename() < b.filename(); });
+  return files;
+}
+
+double MeasuredFps(const std::vector<double>& timestamps, double fallback) {
+  if (timestamps.size() < 2) return fallback;
+  const double span = timestamps.back() - timestamps.front();
+  return span > 0 ? static_cast<double>(timestamps.size() - 1) / span : fallback;
+}
+
+void RequireIncreasingTimestamp(double previous, double t, const std::string& source, int line) {
+  if (t == previous) {
+    throw InputError(source, line, "timestamp repeats the previous frame's");
+  }
+  if (t < previous) {
+    throw InputError(source, line, "timestamp goes back in time from the previous frame's");
+  }
+}
+
+}  // namespace mgso::io

@@ -1,0 +1,48 @@
+#pragma once
+// What the dataset readers share: the sequence name, the calibration and ground-truth files
+// they fall back to or are given, image file listings, and the frame rate estimate.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mgso/camera/camera_file.h"
+#include "mgso/io/dataset.h"
+#include "mgso/io/dataset_options.h"
+
+namespace mgso::io {
+
+// The absolute path without "..", "." or a trailing separator.
+std::filesystem::path NormalizedPath(const std::filesystem::path& path);
+// The folder's (or file's) own name, also for "." and paths ending in a separator.
+std::string SequenceName(const std::filesystem::path& path);
+
+struct CalibrationFile {
+  CameraCalibration calibration;
+  std::string source;  // the camera.txt path
+};
+
+// options.calibration if set, else `folder`/camera.txt if it exists, else nullopt. Throws
+// InputError for a given file that does not exist or is malformed.
+std::optional<CalibrationFile> FindCalibrationFile(const std::filesystem::path& folder,
+                                                   const DatasetOptions& options);
+
+// A world_from_cam trajectory: EuRoC CSV (timestamp_ns,x,y,z,qw,qx,qy,qz) when its first data
+// line has commas, else TUM (t tx ty tz qx qy qz qw). An empty file is an error (a ground
+// truth given on purpose should have poses).
+std::vector<TimedPose> ReadGroundTruthFile(const std::filesystem::path& path);
+
+// Extensions (lower case, with the dot) OpenCV's imgcodecs reads.
+bool IsImageFileName(const std::filesystem::path& path);
+// The image files directly in `folder`, sorted by file name (as DSO sorts them).
+std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& folder);
+
+// (n − 1) / (t_last − t_first) for increasing timestamps; `fallback` for fewer than 2.
+double MeasuredFps(const std::vector<double>& timestamps, double fallback);
+
+// Throws InputError(source, line, ...) unless t > previous (timestamps must increase strictly:
+// a repeated or backward timestamp breaks association and real-time pacing).
+void RequireIncreasingTimestamp(double previous, double t, const std::string& source, int line);
+
+}  // namespace mgso::io

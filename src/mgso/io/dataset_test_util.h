@@ -1,0 +1,73 @@
+#pragma once
+// Small fixtures for the dataset reader tests: tiny images with a per-frame pattern, a
+// camera.txt, and matchers for InputError messages.
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "mgso/geometry/quaternion.h"
+#include "mgso/geometry/se3.h"
+#include "mgso/image/image_io.h"
+#include "mgso/util/error.h"
+
+namespace mgso::io::testing {
+
+// Colour image whose pixels encode the frame number, so a test can tell frames apart.
+inline ImageRgb8 PatternImage(int width, int height, int frame) {
+  ImageRgb8 image(width, height);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      image(x, y, 0) = static_cast<std::uint8_t>(10 * frame);
+      image(x, y, 1) = static_cast<std::uint8_t>(x);
+      image(x, y, 2) = static_cast<std::uint8_t>(y);
+    }
+  }
+  return image;
+}
+
+inline void WritePatternImage(const std::filesystem::path& path, int width, int height, int frame) {
+  std::filesystem::create_directories(path.parent_path());
+  WriteImage(path, PatternImage(width, height, frame));
+}
+
+// A pinhole camera.txt for width × height, passed through.
+inline std::string PinholeCameraText(int width, int height, double f = 30.0) {
+  return "Pinhole " + std::to_string(f) + " " + std::to_string(f) + " " +
+         std::to_string((width - 1) / 2.0) + " " + std::to_string((height - 1) / 2.0) + " 0\n" +
+         std::to_string(width) + " " + std::to_string(height) + "\nnone\n" + std::to_string(width) +
+         " " + std::to_string(height) + "\n";
+}
+
+// Runs `action`, expecting an InputError whose message contains every one of `parts`.
+inline void ExpectInputError(const std::function<void()>& action,
+                             std::initializer_list<std::string> parts) {
+  try {
+    action();
+    ADD_FAILURE() << "no InputError thrown";
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    for (const std::string& part : parts) {
+      EXPECT_NE(message.find(part), std::string::npos)
+          << "message '" << message << "' lacks '" << part << "'";
+    }
+  }
+}
+
+// A distinct, non-trivial pose for each k.
+inline SE3d TestPose(double k) {
+  const Vec3d axis = Vec3d(0.3, -0.5, 0.8).normalized();
+  return SE3d(SO3d::Exp(axis * (0.1 + 0.05 * k)), Vec3d(1.0 + 0.1 * k, -2.0 + 0.02 * k, 0.5));
+}
+
+inline void ExpectPoseNear(const SE3d& actual, const SE3d& expected, double tolerance = 1e-9) {
+  EXPECT_LE((actual.translation() - expected.translation()).norm(), tolerance)
+      << actual.translation().transpose() << " vs " << expected.translation().transpose();
+  EXPECT_LE((actual.rotation_matrix() - expected.rotation_matrix()).norm(), tolerance);
+}
+
+}  // namespace mgso::io::testing

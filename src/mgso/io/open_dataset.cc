@@ -1,0 +1,105 @@
+#include "mgso/io/open_dataset.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <string_view>
+
+#include "mgso/io/dso_dataset.h"
+#include "mgso/io/euroc_dataset.h"
+#include "mgso/io/replica_dataset.h"
+#include "mgso/io/tum_dataset.h"
+#include "mgso/io/video_dataset.h"
+#include "mgso/util/error.h"
+#include "mgso/util/options.h"
+
+namespace mgso::io {
+namespace {
+
+constexpr std::array<std::string_view, 14> kVideoExtensions = {
+    ".mp4",  ".m4v", ".mov", ".avi", ".mkv", ".webm", ".mpg",
+    ".mpeg", ".wmv", ".flv", ".ts",  ".mts", ".3gp",  ".mjpeg"};
+
+bool HasVideoExtension(const std::filesystem::path& path) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return std::find(kVideoExtensions.begin(), kVideoExtensions.end(), extension) !=
+         kVideoExtensions.end();
+}
+
+std::string FormatList() {
+  std::string list;
+  for (std::string_view format : kDatasetFormats) {
+    list += (list.empty() ? "" : ", ") + std::string(format);
+  }
+  return list;
+}
+
+}  // namespace
+
+void DatasetOptions::Validate() const {
+  const bool known = format == "auto" || std::find(kDatasetFormats.begin(), kDatasetFormats.end(),
+                                                   format) != kDatasetFormats.end();
+  Require(known, "format",
+          "'" + format + "' is not a dataset format; expected auto, " + FormatList());
+  Require(std::isfinite(gt_tolerance_s) && gt_tolerance_s >= 0, "gt_tolerance_s",
+          "must be a non-negative number of seconds");
+  Require(std::isfinite(fps) && fps >= 0, "fps",
+          "must be a non-negative rate in Hz (0: the dataset's own)");
+}
+
+std::string DetectFormat(const std::filesystem::path& path) {
+  std::error_code ec;
+  const std::string source = path.string();
+  if (path.string().rfind("/dev/video", 0) == 0) return "camera";
+  if (!std::filesystem::exists(path, ec)) throw InputError(source, "does not exist");
+  if (std::filesystem::is_regular_file(path, ec)) {
+    if (HasVideoExtension(path)) return "video";
+    throw InputError(source,
+                     "is a file without a video extension (.mp4, .avi, .mkv, ...); give a dataset "
+                     "folder, a video, or --format video to read it as one anyway");
+  }
+  if (!std::filesystem::is_directory(path, ec)) {
+    throw InputError(source, "is neither a folder nor a video file");
+  }
+  const auto is_dir = [&](const char* name) {
+    return std::filesystem::is_directory(path / name, ec);
+  };
+  const auto is_file = [&](const char* name) {
+    return std::filesystem::is_regular_file(path / name, ec);
+  };
+  if (is_dir("mav0") || (path.filename() == "mav0" && is_dir("cam0")) || is_file("cam0/data.csv")) {
+    return "euroc";
+  }
+  if (is_file("rgb.txt")) return "tum";
+  if (is_dir("results") && is_file("traj.txt")) return "replica";
+  if (is_dir("images") || is_file("images.zip")) return "dso";
+  throw InputError(source,
+                   "unknown dataset layout: looked for mav0/ (EuRoC), rgb.txt (TUM RGB-D), "
+                   "results/ with traj.txt (Replica), images/ or images.zip with camera.txt "
+                   "(DSO); choose a reader with --format (" +
+                       FormatList() + ")");
+}
+
+std::unique_ptr<Dataset> OpenDataset(const std::filesystem::path& path,
+                                     const DatasetOptions& options) {
+  options.Validate();
+  const std::string format = options.format == "auto" ? DetectFormat(path) : options.format;
+  if (format == "camera") return OpenCameraDataset(path.string(), options);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "does not exist");
+  if (format == "video") return OpenVideoDataset(path, options);
+  if (!std::filesystem::is_directory(path, ec)) {
+    throw InputError(path.string(), "is not a folder (a " + format + " dataset is one)");
+  }
+  if (format == "euroc") return OpenEurocDataset(path, options);
+  if (format == "tum") return OpenTumDataset(path, options);
+  if (format == "replica") return OpenReplicaDataset(path, options);
+  if (format == "dso") return OpenDsoDataset(path, options);
+  MGSO_CHECK(false, "format '" << format << "' passed validation but has no reader");
+  return nullptr;
+}
+
+}  // namespace mgso::io
