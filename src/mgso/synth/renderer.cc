@@ -79,7 +79,50 @@ struct Renderer::FrameContext {
 void RenderOptions::Validate() const {
   Require(supersampling >= 1 && supersampling <= 8, "render.supersampling", "must be in [1, 8]");
   Require(max_depth_m >= 0.0, "render.max_depth_m", "must be >= 0");
+  Require(psf_sigma_px >= 0.0 && psf_sigma_px <= 5.0, "render.psf_sigma_px", "must be in [0, 5]");
 }
+
+namespace {
+
+// Separable Gaussian blur with clamped borders (the lens PSF).
+void ApplyPointSpreadFunction(double sigma, ImageRgbF& image) {
+  if (sigma <= 0.0) return;
+  const int radius = static_cast<int>(std::ceil(3.0 * sigma));
+  std::vector<float> kernel(2 * radius + 1);
+  float total = 0.0f;
+  for (int i = -radius; i <= radius; ++i) {
+    kernel[i + radius] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
+    total += kernel[i + radius];
+  }
+  for (float& k : kernel) k /= total;
+  const int w = image.width();
+  const int h = image.height();
+  ImageRgbF horizontal(w, h);
+  for (int y = 0; y < h; ++y) {
+    const float* in = image.row(y);
+    float* out = horizontal.row(y);
+    for (int x = 0; x < w; ++x) {
+      float acc[3] = {0, 0, 0};
+      for (int i = -radius; i <= radius; ++i) {
+        const float* p = in + 3 * std::clamp(x + i, 0, w - 1);
+        for (int c = 0; c < 3; ++c) acc[c] += kernel[i + radius] * p[c];
+      }
+      for (int c = 0; c < 3; ++c) out[3 * x + c] = acc[c];
+    }
+  }
+  for (int y = 0; y < h; ++y) {
+    float* out = image.row(y);
+    for (int x = 0; x < 3 * w; ++x) {
+      float acc = 0.0f;
+      for (int i = -radius; i <= radius; ++i) {
+        acc += kernel[i + radius] * horizontal.row(std::clamp(y + i, 0, h - 1))[x];
+      }
+      out[x] = acc;
+    }
+  }
+}
+
+}  // namespace
 
 Renderer::Renderer(const Scene& scene, const PinholeCamera& camera, const RenderOptions& options,
                    int num_threads)
@@ -300,6 +343,7 @@ RadianceFrame Renderer::RenderRadiance(const SE3d& world_from_cam) const {
       }
     }
   });
+  ApplyPointSpreadFunction(options_.psf_sigma_px, frame.radiance);
   return frame;
 }
 

@@ -34,12 +34,18 @@ struct RenderOptions {
   int supersampling = 3;     // N: N × N samples per pixel
   bool adaptive = true;      // trace every sample only at edges (same result, faster)
   double max_depth_m = 0.0;  // depth beyond this is written as 0 (invalid); 0: no limit
+  // The lens's point-spread function, a Gaussian of this standard deviation in pixels
+  // applied to the radiance (0: none). Real cameras are never sharper than about half a
+  // pixel; images as sharp as the pixel grid make sub-pixel interpolation (and so direct
+  // tracking and brightness estimation) noticeably biased.
+  double psf_sigma_px = 0.6;
 
   template <typename V>
   void VisitFields(V&& v) {
     v("supersampling", supersampling);
     v("adaptive", adaptive);
     v("max_depth_m", max_depth_m);
+    v("psf_sigma_px", psf_sigma_px);
   }
   void Validate() const;
 };

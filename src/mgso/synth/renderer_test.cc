@@ -88,7 +88,8 @@ TEST(Renderer, PixelCentresAreAtIntegerCoordinates) {
                              Vec3d(0.2, 1.0, 0.8), 0.0, Glow(0.8f)));
   scene.Finalize(QuickLighting());
   RenderOptions options;
-  options.supersampling = 4;  // samples at ±1/8 and ±3/8: an edge through the centre splits them
+  options.supersampling = 4;   // samples at ±1/8 and ±3/8: an edge through the centre splits them
+  options.psf_sigma_px = 0.0;  // the sampling alone
   const Renderer renderer(scene, camera, options, 1);
   const RadianceFrame frame = renderer.RenderRadiance(LookAt(Vec3d(0, 0, 1.5), Vec3d(1, 0, 1.5)));
   const int row = 45;     // inside the box's rows
@@ -100,6 +101,19 @@ TEST(Renderer, PixelCentresAreAtIntegerCoordinates) {
   EXPECT_NEAR(frame.radiance(column, 30, 0), 0.5f, 1e-6);
   EXPECT_NEAR(frame.radiance(column, 31, 0), 0.8f, 1e-6);
   EXPECT_NEAR(frame.radiance(40, 30, 0), 0.2f + 0.6f * 0.25f, 1e-6);  // a quarter covered
+
+  // The lens PSF blurs the edge symmetrically about the same pixel centre: the edge pixel
+  // keeps the mean, its neighbours move towards it by the same amount, far pixels keep
+  // their values.
+  options.psf_sigma_px = 0.6;
+  const Renderer soft_renderer(scene, camera, options, 1);
+  const RadianceFrame soft =
+      soft_renderer.RenderRadiance(LookAt(Vec3d(0, 0, 1.5), Vec3d(1, 0, 1.5)));
+  EXPECT_NEAR(soft.radiance(40, row, 0), 0.5f, 1e-5);
+  EXPECT_GT(soft.radiance(39, row, 0), 0.2f + 0.01f);
+  EXPECT_NEAR(soft.radiance(39, row, 0) - 0.2f, 0.8f - soft.radiance(41, row, 0), 1e-5);
+  EXPECT_NEAR(soft.radiance(30, row, 0), 0.2f, 1e-5);
+  EXPECT_NEAR(soft.radiance(50, row, 0), 0.8f, 1e-5);
 }
 
 double Bilinear(const ImageRgb8& image, double x, double y, int c) {

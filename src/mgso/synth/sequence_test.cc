@@ -45,6 +45,7 @@ TEST(SequenceGenerator, FramesRepeatForASeedAndDifferAcrossSeeds) {
 TEST(SequenceGenerator, MotionBlurAveragesAroundTheGroundTruthPose) {
   SynthOptions options = SmallOptions();
   options.photometric.exposure_ms = 30.0;  // a long exposure: visible blur
+  options.render.psf_sigma_px = 0.0;       // compare motion blur alone
   const SequenceGenerator sharp(options);
   options.photometric.motion_blur = true;
   const SequenceGenerator blurred(options);

@@ -1,0 +1,104 @@
+#pragma once
+// Test fixtures for the odometry: rendered synthetic views with exact depth and pose.
+// Test-only (links mgso::synth).
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "mgso/image/convert.h"
+#include "mgso/odometry/frame.h"
+#include "mgso/odometry/reference_depth.h"
+#include "mgso/synth/sequence.h"
+
+namespace mgso::odometry::testing {
+
+struct SyntheticView {
+  std::shared_ptr<PreparedFrame> frame;
+  ImageF depth;  // metres, 0 where invalid
+  SE3d world_from_cam;
+};
+
+class SyntheticScene {
+ public:
+  explicit SyntheticScene(const std::string& scene = "room", int width = 640, int height = 480,
+                          int frames = 300) {
+    synth::SynthOptions options;
+    options.scene = scene;
+    options.width = width;
+    options.height = height;
+    options.frames = frames;
+    generator_ = std::make_unique<synth::SequenceGenerator>(options);
+  }
+
+  const PinholeCamera& camera() const { return generator_->camera(); }
+  SE3d TrajectoryPose(int index) const { return generator_->ground_truth()[index].world_from_cam; }
+
+  // Renders the scene at a pose; `gain`/`offset` apply a brightness change a·I + b to the
+  // float intensities (no clipping).
+  SyntheticView View(const SE3d& world_from_cam, float gain = 1.0f, float offset = 0.0f,
+                     int id = 0) const {
+    const synth::RenderedFrame rendered = generator_->renderer().Render(world_from_cam);
+    ImageF gray = RgbToGray(rendered.rgb);
+    for (std::size_t i = 0; i < gray.num_values(); ++i) {
+      gray.data()[i] = gain * gray.data()[i] + offset;
+    }
+    SyntheticView view;
+    view.frame = std::make_shared<PreparedFrame>();
+    view.frame->id = id;
+    view.frame->rgb = rendered.rgb;
+    view.frame->pyramid = BuildFramePyramid(gray, camera());
+    view.frame->world_from_cam = world_from_cam;
+    view.depth = rendered.depth;
+    view.world_from_cam = world_from_cam;
+    return view;
+  }
+
+ private:
+  std::unique_ptr<synth::SequenceGenerator> generator_;
+};
+
+// True when the depth varies by more than `tolerance` (relative) within the 5×5
+// neighbourhood: on an occlusion edge the anti-aliased colour mixes two surfaces and the
+// pixel-centre depth is ill-defined (and the tracker dilates depths to neighbours).
+inline bool OnDepthEdge(const ImageF& depth, int x, int y, float tolerance = 0.03f) {
+  const float z = depth(x, y);
+  for (int dy = -2; dy <= 2; ++dy)
+    for (int dx = -2; dx <= 2; ++dx) {
+      if (!depth.InBounds(x + dx, y + dy)) return true;
+      if (std::abs(depth(x + dx, y + dy) - z) > tolerance * z) return true;
+    }
+  return false;
+}
+
+// Reference points at the given pixels with their true inverse depth, leaving out pixels on
+// occlusion edges.
+inline std::vector<ReferencePoint> PointsWithTrueDepth(const SyntheticView& view,
+                                                       const std::vector<Eigen::Vector2i>& pixels) {
+  std::vector<ReferencePoint> points;
+  for (const auto& p : pixels) {
+    const float z = view.depth(p.x(), p.y());
+    if (!(z > 0.05f) || OnDepthEdge(view.depth, p.x(), p.y())) continue;
+    points.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), 1.0f / z, 1.0f});
+  }
+  return points;
+}
+
+// Replaces the inverse depth of a random `fraction` of the points by a wrong one drawn
+// uniformly from [0.2, 2] 1/m (depths 0.5–5 m, the scene's range), at least 30 % away
+// from the true value: gross depth outliers as a badly converged map would have.
+inline void CorruptDepths(std::vector<ReferencePoint>& points, double fraction, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::uniform_real_distribution<float> wrong(0.2f, 2.0f);
+  for (auto& p : points) {
+    if (u(rng) >= fraction) continue;
+    float idepth = wrong(rng);
+    while (std::abs(idepth - p.idepth) < 0.3f * p.idepth) idepth = wrong(rng);
+    p.idepth = idepth;
+  }
+}
+
+}  // namespace mgso::odometry::testing
