@@ -2,3 +2,9 @@
 # asserted in tests (shared, noisy machines).
 mgso_add_benchmark(NAME image SRCS image_bench.cc DEPS mgso::image)
 mgso_add_benchmark(NAME odometry SRCS odometry_bench.cc DEPS mgso::odometry mgso::synth)
+# A command printing a table rather than a Google Benchmark: one run is the measurement.
+if(MGSO_BUILD_BENCHMARKS)
+  add_executable(mgso_odometry_sequence_bench odometry_sequence_bench.cc)
+  target_link_libraries(mgso_odometry_sequence_bench PRIVATE mgso::odometry mgso::synth
+                        mgso_compile_options)
+endif()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs MGSO's main job on the built-in default input: the default
-# synthetic sequence (room scene, 300 frames, 640×480, 30 fps) generated into out/default.
+# synthetic sequence (room scene, 300 frames, 640×480, 30 fps) generated into out/default,
+# then the odometry on it (out/default_odometry: trajectory, points, metrics with the ATE).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -9,3 +10,4 @@ BUILD_DIR=${MGSO_BUILD_DIR:-build}
 MGSO="$BUILD_DIR/bin/mgso"
 "$MGSO" synth out/default
 "$MGSO" info out/default
+"$MGSO" odometry out/default --output out/default_odometry

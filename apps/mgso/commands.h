@@ -23,5 +23,6 @@ inline constexpr int kExitUsage = 2;    // unknown subcommand or bad option
 Command RegisterCalibCommand(CLI::App& app);
 Command RegisterInfoCommand(CLI::App& app);
 Command RegisterSynthCommand(CLI::App& app);
+Command RegisterOdometryCommand(CLI::App& app);
 
 }  // namespace mgso::app

@@ -30,6 +30,7 @@ int RunMain(int argc, char** argv) {
       RegisterCalibCommand(app),
       RegisterInfoCommand(app),
       RegisterSynthCommand(app),
+      RegisterOdometryCommand(app),
   };
 
   try {

@@ -202,24 +202,11 @@ TEST(CoarseTrackerJacobian, MatchesFiniteDifferences) {
   const int w = 320;
   const int h = 240;
   const PinholeCamera camera{w, h, 260.0, 255.0, 159.5, 119.5};
-  auto pattern = [](double x, double y, double phase) {
-    // Low frequencies: the bilinear surface's slope then matches the interpolated
-    // central-difference gradient to about 1 %.
-    return 128.0 + 60.0 * std::sin(0.03 * x + 0.3 + phase) * std::cos(0.025 * y - phase) +
-           40.0 * std::sin(0.02 * x - 0.03 * y + 2 * phase);
-  };
-  ImageF ref_image(w, h);
-  ImageF new_image(w, h);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      ref_image(x, y) = static_cast<float>(pattern(x, y, 0.0));
-      new_image(x, y) = static_cast<float>(pattern(x, y, 0.4));
-    }
   auto ref = std::make_shared<PreparedFrame>();
-  ref->pyramid = BuildFramePyramid(ref_image, camera);
+  ref->pyramid = BuildFramePyramid(testing::SmoothTestImage(w, h, 0.0), camera);
   ref->exposure = 2.0;
   PreparedFrame frame;
-  frame.pyramid = BuildFramePyramid(new_image, camera);
+  frame.pyramid = BuildFramePyramid(testing::SmoothTestImage(w, h, 0.4), camera);
   frame.exposure = 3.0;
   std::vector<ReferencePoint> points;
   for (int i = 0; i < 40; ++i) {

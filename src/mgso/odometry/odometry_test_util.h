@@ -60,6 +60,22 @@ class SyntheticScene {
   std::unique_ptr<synth::SequenceGenerator> generator_;
 };
 
+// A smooth analytic image for Jacobian tests: low frequencies, so that the bilinear
+// surface's slope matches the interpolated central-difference gradient to about 1 % and
+// finite differences of a residual see the derivative its Jacobian uses. `phase` shifts the
+// pattern, so two images of it differ smoothly.
+inline ImageF SmoothTestImage(int width, int height, double phase) {
+  ImageF image(width, height);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      image(x, y) = static_cast<float>(
+          128.0 + 60.0 * std::sin(0.03 * x + 0.3 + phase) * std::cos(0.025 * y - phase) +
+          40.0 * std::sin(0.02 * x - 0.03 * y + 2 * phase));
+    }
+  }
+  return image;
+}
+
 // True when the depth varies by more than `tolerance` (relative) within the 5×5
 // neighbourhood: on an occlusion edge the anti-aliased colour mixes two surfaces and the
 // pixel-centre depth is ill-defined (and the tracker dilates depths to neighbours).

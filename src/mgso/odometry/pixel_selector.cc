@@ -9,27 +9,10 @@
 
 #include "mgso/util/error.h"
 #include "mgso/util/options.h"
+#include "mgso/util/random.h"
 
 namespace mgso::odometry {
 namespace {
-
-// SplitMix64 (Steele et al. 2014): a tiny, exactly specified generator, so that a seed gives
-// the same selection on every platform (the std distributions are implementation-defined).
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t Next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, n) for n ≥ 1; the modulo bias is below n / 2^64.
-  std::uint64_t Below(std::uint64_t n) { return Next() % n; }
-
- private:
-  std::uint64_t state_;
-};
 
 // Independent streams for the cell directions of each potential and for the subsampling.
 constexpr std::uint64_t kDirectionStream = 0x6a09e667f3bcc909ULL;

@@ -14,17 +14,9 @@
 #include <cstdint>
 #include <numbers>
 
-namespace mgso::synth {
+#include "mgso/util/random.h"
 
-// SplitMix64's finalizer: a bijective avalanche mix of 64 bits.
-inline std::uint64_t Mix64(std::uint64_t x) {
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  x ^= x >> 31;
-  return x;
-}
+namespace mgso::synth {
 
 inline std::uint64_t HashCombine(std::uint64_t a, std::uint64_t b) {
   return Mix64(a ^ Mix64(b + 0x9e3779b97f4a7c15ULL));
@@ -42,12 +34,9 @@ inline std::uint32_t Hash32(std::uint32_t x) {
 
 class Rng {
  public:
-  explicit Rng(std::uint64_t seed) : state_(Mix64(seed ^ 0x5851f42d4c957f2dULL)) {}
+  explicit Rng(std::uint64_t seed) : generator_(Mix64(seed ^ 0x5851f42d4c957f2dULL)) {}
 
-  std::uint64_t NextU64() {
-    state_ += 0x9e3779b97f4a7c15ULL;
-    return Mix64(state_);
-  }
+  std::uint64_t NextU64() { return generator_.Next(); }
   // Uniform in [0, 1) with 53 random bits.
   double Uniform() { return static_cast<double>(NextU64() >> 11) * 0x1.0p-53; }
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
@@ -68,10 +57,10 @@ class Rng {
   double LogUniform(double lo, double hi) { return lo * std::exp(Uniform() * std::log(hi / lo)); }
 
   // An independent stream named by `tag`; does not advance this one.
-  Rng Fork(std::uint64_t tag) const { return Rng(HashCombine(state_, tag)); }
+  Rng Fork(std::uint64_t tag) const { return Rng(HashCombine(generator_.state(), tag)); }
 
  private:
-  std::uint64_t state_;
+  SplitMix64 generator_;
 };
 
 }  // namespace mgso::synth

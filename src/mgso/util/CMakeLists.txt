@@ -5,5 +5,5 @@ mgso_add_library(NAME util
 
 mgso_add_test(NAME util
   SRCS bounded_queue_test.cc error_test.cc options_test.cc progress_test.cc
-       thread_pool_test.cc timer_test.cc
+       random_test.cc thread_pool_test.cc timer_test.cc
   DEPS mgso::util)

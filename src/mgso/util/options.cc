@@ -56,6 +56,17 @@ long long ParseInteger(std::string_view text, std::string_view source) {
   return value;
 }
 
+unsigned long long ParseUnsigned(std::string_view text, std::string_view source) {
+  const std::string_view t = Trim(text);
+  unsigned long long value = 0;
+  const auto result = std::from_chars(t.data(), t.data() + t.size(), value);
+  if (t.empty() || result.ec != std::errc() || result.ptr != t.data() + t.size()) {
+    throw InputError(std::string(source),
+                     "'" + std::string(text) + "' is not a non-negative integer");
+  }
+  return value;
+}
+
 double ParseDouble(std::string_view text, std::string_view source) {
   const std::string v = Lower(Trim(text));
   if (v == ".nan" || v == "nan") return NAN;

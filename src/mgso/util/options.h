@@ -43,6 +43,7 @@ std::string FormatDouble(double value);
 // Parsers throw InputError(source, "...") on a malformed value.
 bool ParseBool(std::string_view text, std::string_view source);
 long long ParseInteger(std::string_view text, std::string_view source);
+unsigned long long ParseUnsigned(std::string_view text, std::string_view source);
 double ParseDouble(std::string_view text, std::string_view source);
 std::vector<std::string> SplitList(std::string_view text);  // "[1, 2, 3]" or "1,2,3"
 
@@ -70,6 +71,12 @@ template <typename T>
 void ParseValue(std::string_view text, std::string_view source, T& out) {
   if constexpr (std::is_same_v<T, bool>) {
     out = ParseBool(text, source);
+  } else if constexpr (std::is_integral_v<T> && std::is_unsigned_v<T>) {
+    const unsigned long long v = ParseUnsigned(text, source);
+    if (v > static_cast<unsigned long long>(std::numeric_limits<T>::max())) {
+      throw InputError(std::string(source), "value " + std::string(text) + " is out of range");
+    }
+    out = static_cast<T>(v);
   } else if constexpr (std::is_integral_v<T>) {
     const long long v = ParseInteger(text, source);
     if (v < static_cast<long long>(std::numeric_limits<T>::min()) ||
@@ -130,7 +137,12 @@ bool TrySetOption(Options& options, std::string_view key, std::string_view value
       }
     } else {
       if (key == name) {
-        options_internal::ParseValue(value, source, field);
+        try {
+          options_internal::ParseValue(value, source, field);
+        } catch (const InputError& e) {
+          throw InputError(std::string(source),
+                           "option '" + std::string(key) + "': " + e.problem());
+        }
         found = true;
       }
     }

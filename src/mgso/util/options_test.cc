@@ -1,6 +1,7 @@
 #include "mgso/util/options.h"
 
 #include <cmath>
+#include <cstdint>
 
 #include <gtest/gtest.h>
 
@@ -84,9 +85,33 @@ TEST(Options, BadValuesAndKeysNameTheSource) {
   EXPECT_THROW(SetOption(options, "inner.nope", "1", "cfg"), InputError);
   EXPECT_THROW(SetOption(options, "inner", "1", "cfg"), InputError);
   EXPECT_THROW(SetOption(options, "small", "300", "cfg"), InputError);  // out of range
+  EXPECT_THROW(SetOption(options, "small", "-1", "cfg"), InputError);
   EXPECT_THROW(SetOption(options, "enabled", "maybe", "cfg"), InputError);
   EXPECT_THROW(SetOption(options, "ratio", "1.5x", "cfg"), InputError);
   EXPECT_THROW(ApplyOverrides(options, {"novalue"}), InputError);
+}
+
+struct SeededOptions {
+  std::uint64_t seed = 3141592;
+  template <class V>
+  void VisitFields(V&& v) {
+    v("seed", seed);
+  }
+};
+
+TEST(Options, UnsignedSixtyFourBitValues) {
+  SeededOptions options;
+  const auto flat = FlattenOptions(options);
+  SetOption(options, "seed", "18446744073709551615", "t");
+  EXPECT_EQ(options.seed, 18446744073709551615ull);
+  SetOption(options, "seed", flat[0].second, "t");
+  EXPECT_EQ(options.seed, 3141592u);
+  try {
+    SetOption(options, "seed", "-3", "config.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("seed"), std::string::npos) << e.what();  // names the key
+  }
 }
 
 TEST(Options, ApplyOverridesInOrder) {

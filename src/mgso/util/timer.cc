@@ -14,6 +14,16 @@ void TimingStats::Add(std::string_view name, double ms) {
   entry.max_ms = std::max(entry.max_ms, ms);
 }
 
+void TimingStats::Merge(const TimingStats& other) {
+  for (const auto& [name, e] : other.entries_) {
+    auto it = entries_.find(name);
+    if (it == entries_.end()) it = entries_.emplace(name, TimingEntry{}).first;
+    it->second.count += e.count;
+    it->second.total_ms += e.total_ms;
+    it->second.max_ms = std::max(it->second.max_ms, e.max_ms);
+  }
+}
+
 const TimingEntry* TimingStats::Find(std::string_view name) const {
   const auto it = entries_.find(name);
   return it == entries_.end() ? nullptr : &it->second;

@@ -33,6 +33,8 @@ struct TimingEntry {
 class TimingStats {
  public:
   void Add(std::string_view name, double ms);
+  // Adds every entry of `other` (counts, totals, maxima).
+  void Merge(const TimingStats& other);
   const std::map<std::string, TimingEntry, std::less<>>& entries() const { return entries_; }
   const TimingEntry* Find(std::string_view name) const;
   // One line per entry: "name: n=.. mean=..ms max=..ms total=..s".

@@ -1,0 +1,115 @@
+// mgso odometry DATASET [--output DIR] [--format F] [--calib FILE] [--config FILE]
+//                       [--set key=value]... [--deterministic]
+// Tracking only, no map: writes trajectory.txt, keyframes.txt, points.ply, metrics.json and
+// the effective config.yaml to DIR.
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mgso/io/config.h"
+#include "mgso/io/open_dataset.h"
+#include "mgso/io/point_cloud_ply.h"
+#include "mgso/system/odometry_run.h"
+
+#include "apps/mgso/commands.h"
+
+namespace mgso::app {
+namespace {
+
+struct OdometryArgs {
+  std::string dataset;
+  std::string output = "out/odometry";
+  std::string format;
+  std::string calibration;
+  std::string config_file;
+  std::vector<std::string> overrides;
+  bool deterministic = false;
+};
+
+int RunOdometryCommand(const OdometryArgs& args) {
+  system::SystemConfig config;
+  if (!args.config_file.empty()) io::LoadOptionsYaml(args.config_file, config);
+  ApplyOverrides(config, args.overrides);
+  if (!args.format.empty()) config.dataset.format = args.format;
+  if (!args.calibration.empty()) config.dataset.calibration = args.calibration;
+  config.Validate();
+
+  auto dataset = io::OpenDataset(args.dataset, config.dataset);
+  const std::filesystem::path out(args.output);
+  std::filesystem::create_directories(out);
+  io::WriteTextFileAtomic(out / "config.yaml", io::OptionsToYaml(config));
+
+  ProgressReporter progress("odometry", dataset->size());
+  const system::OdometryRunResult result =
+      system::RunOdometry(*dataset, config, args.deterministic, &progress);
+
+  io::WriteTextFileAtomic(out / "trajectory.txt",
+                          system::FormatSegmentedTrajectory(result.trajectory));
+  io::WriteTextFileAtomic(out / "keyframes.txt",
+                          system::FormatSegmentedTrajectory(result.keyframes));
+  io::WritePointCloudPly(out / "points.ply", result.points);
+
+  nlohmann::json metrics;
+  metrics["dataset"] = args.dataset;
+  metrics["format"] = dataset->info().format;
+  metrics["frames"] = result.frames_read;
+  metrics["tracked_frames"] = result.stats.tracked_frames;
+  metrics["unreadable_frames"] = result.unreadable_frames;
+  metrics["keyframes"] = result.stats.keyframes;
+  metrics["segments"] = result.stats.segments;
+  metrics["lost"] = result.stats.lost;
+  metrics["reinitialized"] = result.stats.segments - 1;
+  metrics["failed_initializations"] = result.stats.failed_initializations;
+  metrics["points"] = result.points.size();
+  metrics["mean_ms_per_frame"] = result.mean_frame_ms;
+  metrics["max_ms_per_frame"] = result.max_frame_ms;
+  metrics["wall_s"] = result.wall_s;
+  metrics["deterministic"] = args.deterministic;
+  nlohmann::json timing;
+  for (const auto& [name, entry] : result.timing.entries()) {
+    timing[name] = {{"count", entry.count}, {"mean_ms", entry.MeanMs()}, {"max_ms", entry.max_ms}};
+  }
+  metrics["timing"] = timing;
+  system::AddTrajectoryMetrics(result.trajectory, dataset->ground_truth(),
+                               config.dataset.gt_tolerance_s, &metrics);
+  io::WriteTextFileAtomic(out / "metrics.json", metrics.dump(2) + "\n");
+
+  std::printf("frames %d, tracked %d, keyframes %d, segments %d, %.1f ms/frame (max %.1f)\n",
+              result.frames_read, result.stats.tracked_frames, result.stats.keyframes,
+              result.stats.segments, result.mean_frame_ms, result.max_frame_ms);
+  if (metrics.contains("ate_rmse_m")) {
+    std::printf("ATE %.4f m over %.2f m of path (%.3f %%), Sim3-aligned per segment\n",
+                metrics["ate_rmse_m"].get<double>(), metrics["path_length_m"].get<double>(),
+                metrics["ate_percent_of_path"].get<double>());
+  }
+  std::printf("wrote %s\n", out.string().c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+Command RegisterOdometryCommand(CLI::App& app) {
+  auto args = std::make_shared<OdometryArgs>();
+  CLI::App* sub =
+      app.add_subcommand("odometry",
+                         "Track a dataset with the photometric odometry (no map): trajectory, "
+                         "keyframes, points, metrics");
+  sub->add_option("dataset", args->dataset, "dataset folder or video file")->required();
+  sub->add_option("--output,-o", args->output, "output folder")->capture_default_str();
+  sub->add_option("--format", args->format,
+                  "force the dataset format (tum, euroc, replica, dso, video, camera)");
+  sub->add_option("--calib", args->calibration, "DSO camera.txt overriding the dataset's");
+  sub->add_option("--config", args->config_file, "YAML configuration file");
+  sub->add_option("--set", args->overrides, "override one option, key=value (repeatable)")
+      ->allow_extra_args(false);
+  sub->add_flag("--deterministic", args->deterministic,
+                "tracking and window optimization in one thread, fixed seeds: "
+                "results repeat bit for bit");
+  return {sub, [args] { return RunOdometryCommand(*args); }};
+}
+
+}  // namespace mgso::app

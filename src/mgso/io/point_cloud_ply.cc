@@ -1,0 +1,175 @@
+#include "mgso/io/point_cloud_ply.h"
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "mgso/io/config.h"
+#include "mgso/util/error.h"
+
+namespace mgso::io {
+namespace {
+
+struct Property {
+  std::string name;
+  std::string type;
+  int size = 0;
+};
+
+int TypeSize(const std::string& type) {
+  if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+  if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+  if (type == "int" || type == "uint" || type == "float" || type == "int32" || type == "uint32" ||
+      type == "float32") {
+    return 4;
+  }
+  if (type == "double" || type == "float64") return 8;
+  return 0;
+}
+
+double ReadValue(const char* p, const std::string& type) {
+  auto get = [&](auto v) {
+    std::memcpy(&v, p, sizeof(v));
+    return static_cast<double>(v);
+  };
+  if (type == "char" || type == "int8") return get(std::int8_t{});
+  if (type == "uchar" || type == "uint8") return get(std::uint8_t{});
+  if (type == "short" || type == "int16") return get(std::int16_t{});
+  if (type == "ushort" || type == "uint16") return get(std::uint16_t{});
+  if (type == "int" || type == "int32") return get(std::int32_t{});
+  if (type == "uint" || type == "uint32") return get(std::uint32_t{});
+  if (type == "float" || type == "float32") return get(float{});
+  return get(double{});
+}
+
+void AssignProperty(const std::string& name, double value, CloudPoint* point) {
+  if (name == "x") point->position.x() = static_cast<float>(value);
+  if (name == "y") point->position.y() = static_cast<float>(value);
+  if (name == "z") point->position.z() = static_cast<float>(value);
+  if (name == "red") point->rgb[0] = static_cast<std::uint8_t>(value);
+  if (name == "green") point->rgb[1] = static_cast<std::uint8_t>(value);
+  if (name == "blue") point->rgb[2] = static_cast<std::uint8_t>(value);
+  if (name == "source") point->source = static_cast<std::uint8_t>(value);
+  if (name == "keyframe") point->keyframe = static_cast<std::int32_t>(value);
+  if (name == "confidence") point->confidence = static_cast<float>(value);
+}
+
+}  // namespace
+
+void WritePointCloudPly(const std::filesystem::path& path, const std::vector<CloudPoint>& points) {
+  std::ostringstream out;
+  out << "ply\nformat binary_little_endian 1.0\ncomment written by mgso\n"
+      << "element vertex " << points.size() << "\n"
+      << "property float x\nproperty float y\nproperty float z\n"
+      << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      << "property uchar source\nproperty int keyframe\nproperty float confidence\n"
+      << "end_header\n";
+  std::string body(points.size() * 24, '\0');
+  char* p = body.data();
+  for (const CloudPoint& point : points) {
+    std::memcpy(p, point.position.data(), 12);
+    std::memcpy(p + 12, point.rgb.data(), 3);
+    p[15] = static_cast<char>(point.source);
+    std::memcpy(p + 16, &point.keyframe, 4);
+    std::memcpy(p + 20, &point.confidence, 4);
+    p += 24;
+  }
+  WriteTextFileAtomic(path, out.str() + body);
+}
+
+std::vector<CloudPoint> ReadPointCloudPly(const std::filesystem::path& path) {
+  const std::string data = ReadTextFile(path);
+  const std::string source = path.string();
+  std::istringstream header(data);
+  std::string line;
+  if (!std::getline(header, line) || line.rfind("ply", 0) != 0) {
+    throw InputError(source, 1, "not a PLY file (no 'ply' magic)");
+  }
+  std::string format;
+  std::size_t vertex_count = 0;
+  bool in_vertex = false;
+  std::vector<Property> properties;
+  int line_number = 1;
+  while (std::getline(header, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream tokens(line);
+    std::string keyword;
+    tokens >> keyword;
+    if (keyword == "format") {
+      tokens >> format;
+    } else if (keyword == "element") {
+      std::string name;
+      tokens >> name;
+      in_vertex = name == "vertex";
+      if (in_vertex && !(tokens >> vertex_count)) {
+        throw InputError(source, line_number, "bad vertex count");
+      }
+      std::size_t count = 0;
+      if (!in_vertex && vertex_count == 0 && (tokens >> count) && count > 0) {
+        throw InputError(source, line_number,
+                         "element '" + name + "' before the vertices is not supported");
+      }
+    } else if (keyword == "property" && in_vertex) {
+      Property property;
+      tokens >> property.type;
+      if (property.type == "list")
+        throw InputError(source, line_number, "list properties are not supported in vertices");
+      tokens >> property.name;
+      property.size = TypeSize(property.type);
+      if (property.size == 0) {
+        throw InputError(source, line_number, "unknown property type '" + property.type + "'");
+      }
+      properties.push_back(property);
+    } else if (keyword == "end_header") {
+      break;
+    }
+  }
+  if (!header) throw InputError(source, "no end_header line");
+  for (const char* axis : {"x", "y", "z"}) {
+    if (std::none_of(properties.begin(), properties.end(),
+                     [&](const Property& p) { return p.name == axis; })) {
+      throw InputError(source, std::string("the vertices have no property '") + axis + "'");
+    }
+  }
+  const auto body_start = static_cast<std::size_t>(header.tellg());
+  // Every vertex takes at least 2 bytes (a digit and a separator, or a 1-byte property), so a
+  // count beyond the file's size is malformed: check before allocating for it.
+  if (vertex_count > data.size() - body_start) {
+    throw InputError(source,
+                     "file is shorter than its " + std::to_string(vertex_count) + " vertices");
+  }
+  std::vector<CloudPoint> points(vertex_count);
+  if (format == "binary_little_endian") {
+    int stride = 0;
+    for (const Property& p : properties) stride += p.size;
+    if (data.size() < body_start + vertex_count * stride) {
+      throw InputError(source,
+                       "file is shorter than its " + std::to_string(vertex_count) + " vertices");
+    }
+    const char* p = data.data() + body_start;
+    for (std::size_t i = 0; i < vertex_count; ++i) {
+      for (const Property& property : properties) {
+        AssignProperty(property.name, ReadValue(p, property.type), &points[i]);
+        p += property.size;
+      }
+    }
+  } else if (format == "ascii") {
+    std::istringstream body(data.substr(body_start));
+    for (std::size_t i = 0; i < vertex_count; ++i) {
+      for (const Property& property : properties) {
+        double value = 0;
+        if (!(body >> value))
+          throw InputError(source, "vertex " + std::to_string(i) + " is incomplete");
+        AssignProperty(property.name, value, &points[i]);
+      }
+    }
+  } else {
+    throw InputError(source, "unsupported PLY format '" + format + "'");
+  }
+  return points;
+}
+
+}  // namespace mgso::io

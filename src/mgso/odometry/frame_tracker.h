@@ -1,0 +1,83 @@
+#pragma once
+// The tracking half of the odometry (DSO's trackNewCoarse and the keyframe decision):
+// initializes a segment, then tracks every frame against the latest tracking reference from
+// the mapper, decides keyframes and hands the frames to the mapper. Keeps every frame's pose
+// relative to the keyframe it was tracked against.
+//
+// Owned by the tracking thread.
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "mgso/odometry/local_mapper.h"
+#include "mgso/odometry/odometry_events.h"
+#include "mgso/odometry/odometry_options.h"
+
+namespace mgso::odometry {
+
+struct TrackStep {
+  FramePoseEvent pose;
+  std::optional<MapperInput> to_mapper;  // the frame for the mapper, if any
+  bool segment_ended = false;            // the mapper must end its segment first
+  bool awaiting_reference = false;       // initialized: tracking needs the mapper's reference
+};
+
+// A frame's place in the trajectory.
+struct FrameRecord {
+  int frame_id = 0;
+  double timestamp = 0.0;
+  int segment = 0;
+  bool tracked = false;
+  bool is_keyframe = false;
+  int reference_keyframe = -1;  // -1: the segment's first keyframe is the frame itself
+  SE3d ref_from_frame;
+  AffineBrightness brightness;
+};
+
+class FrameTracker {
+ public:
+  FrameTracker(const OdometryOptions& options, PhotometricMode mode);
+
+  TrackStep Track(const std::shared_ptr<const PreparedFrame>& frame);
+  // A new reference from the mapper (ignored if it belongs to an ended segment).
+  void SetReference(TrackingReference reference);
+  // The mapper found the segment's initialization bad: start over at the next frame.
+  void RestartSegment();
+
+  bool has_reference() const { return tracker_ != nullptr; }
+  int segment() const { return segment_; }
+  const std::vector<FrameRecord>& frames() const { return frames_; }
+  int lost() const { return lost_; }
+  int failed_initializations() const { return failed_initializations_; }
+  int tracked_frames() const { return tracked_frames_; }
+  const TimingStats& timing() const { return timing_; }
+
+ private:
+  TrackStep Initialize(const std::shared_ptr<const PreparedFrame>& frame);
+  TrackStep TrackAgainstReference(const std::shared_ptr<const PreparedFrame>& frame);
+  SE3d WorldFromKeyframe(int keyframe_id) const;
+  void StartInitializer(const std::shared_ptr<const PreparedFrame>& frame);
+
+  OdometryOptions options_;
+  PhotometricMode mode_;
+  Initializer initializer_;
+  std::shared_ptr<const PreparedFrame> initializer_first_;
+  bool initializing_ = true;
+  bool restart_pending_ = false;
+  int segment_ = 0;
+  std::unique_ptr<CoarseTracker> tracker_;
+  int reference_keyframe_ = -1;
+  std::vector<std::pair<int, SE3d>> keyframe_poses_;  // from the last reference
+  double first_rmse_ = -1.0;
+  LevelResiduals last_rmse_ = UnknownLevelResiduals();
+  bool keyframe_pending_ = false;  // a keyframe is with the mapper, no reference back yet
+
+  std::vector<FrameRecord> frames_;
+  int lost_ = 0;
+  int failed_initializations_ = 0;
+  int tracked_frames_ = 0;
+  TimingStats timing_;
+};
+
+}  // namespace mgso::odometry

@@ -1,0 +1,468 @@
+#include "mgso/odometry/immature_point.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mgso/image/bilinear.h"
+#include "mgso/util/error.h"
+#include "mgso/util/options.h"
+
+namespace mgso::odometry {
+namespace {
+
+// Capacity of the search's energy buffer (DSO's `errors[100]`).
+constexpr int kMaxTraceSteps = 99;
+// Energy added for a pattern pixel that cannot be sampled (DSO: 1e5 for a non-finite value).
+constexpr float kOutsideEnergy = 1e5f;
+
+// Intensity (channel 0) of the bilinear surface of an (I, Ix, Iy) image; the search reads
+// only the intensity.
+inline float SampleIntensity(const ImageGradF& image, float x, float y) {
+  const int ix = static_cast<int>(x);
+  const int iy = static_cast<int>(y);
+  const float dx = x - static_cast<float>(ix);
+  const float dy = y - static_cast<float>(iy);
+  const float* p0 = image.row(iy) + 3 * ix;
+  const float* p1 = p0 + 3 * static_cast<std::ptrdiff_t>(image.width());
+  const float top = p0[0] + dx * (p0[3] - p0[0]);
+  const float bottom = p1[0] + dx * (p1[3] - p1[0]);
+  return top + dy * (bottom - top);
+}
+
+}  // namespace
+
+const char* TraceStatusName(TraceStatus status) {
+  switch (status) {
+    case TraceStatus::kGood:
+      return "good";
+    case TraceStatus::kOob:
+      return "oob";
+    case TraceStatus::kOutlier:
+      return "outlier";
+    case TraceStatus::kSkipped:
+      return "skipped";
+    case TraceStatus::kBadCondition:
+      return "bad_condition";
+    case TraceStatus::kUninitialized:
+      return "uninitialized";
+  }
+  return "?";
+}
+
+void TraceOptions::Validate() const {
+  Require(max_pixel_search > 0, "trace.max_pixel_search", "must be positive");
+  Require(slack_interval >= 0, "trace.slack_interval", "must be non-negative");
+  Require(min_improvement_factor > 0, "trace.min_improvement_factor", "must be positive");
+  Require(step_size > 0, "trace.step_size", "must be positive");
+  Require(max_steps >= 1 && max_steps <= kMaxTraceSteps, "trace.max_steps", "must be in [1, 99]");
+  Require(min_test_radius >= 0, "trace.min_test_radius", "must be non-negative");
+  Require(gn_iterations >= 0, "trace.gn_iterations", "must be non-negative");
+  Require(gn_threshold >= 0, "trace.gn_threshold", "must be non-negative");
+  Require(gn_max_step > 0, "trace.gn_max_step", "must be positive");
+  Require(outlier_slack > 0, "trace.outlier_slack", "must be positive");
+  Require(border >= kPatternPadding, "trace.border", "must be at least the pattern's radius (2)");
+  Require(min_scale_change > 0 && min_scale_change < max_scale_change, "trace.min_scale_change",
+          "must be positive and below trace.max_scale_change");
+}
+
+void ActivationOptions::Validate() const {
+  Require(iterations >= 0, "activation.iterations", "must be non-negative");
+  Require(min_hessian >= 0, "activation.min_hessian", "must be non-negative");
+  Require(min_inliers >= 0, "activation.min_inliers", "must be non-negative");
+  Require(initial_lambda >= 0, "activation.initial_lambda", "must be non-negative");
+  Require(first_outlier_slack >= 1, "activation.first_outlier_slack", "must be at least 1");
+  Require(convergence >= 0, "activation.convergence", "must be non-negative");
+}
+
+HostToTarget HostToTarget::Make(const SE3d& target_from_host, const PinholeCamera& camera,
+                                const Vec2d& relative_brightness) {
+  const Eigen::Matrix3d k = camera.K();
+  const Eigen::Matrix3d r = target_from_host.rotation_matrix();
+  HostToTarget out;
+  out.rki = (r * camera.KInverse()).cast<float>();
+  out.krki = (k * r * camera.KInverse()).cast<float>();
+  out.t = target_from_host.translation().cast<float>();
+  out.kt = (k * target_from_host.translation()).cast<float>();
+  out.fx = static_cast<float>(camera.fx);
+  out.fy = static_cast<float>(camera.fy);
+  out.cx = static_cast<float>(camera.cx);
+  out.cy = static_cast<float>(camera.cy);
+  out.a = static_cast<float>(relative_brightness.x());
+  out.b = static_cast<float>(relative_brightness.y());
+  return out;
+}
+
+ImmaturePoint::ImmaturePoint(const FramePyramid& host, const SelectedPixel& pixel)
+    : u_(static_cast<float>(pixel.x)), v_(static_cast<float>(pixel.y)), type_(pixel.type) {
+  const ImageGradF& image = host.images[0];
+  if (pixel.x < kPatternPadding || pixel.y < kPatternPadding ||
+      pixel.x >= image.width() - kPatternPadding || pixel.y >= image.height() - kPatternPadding) {
+    return;
+  }
+  for (int k = 0; k < kPatternSize; ++k) {
+    const float* p = &image(pixel.x + kResidualPattern[k][0], pixel.y + kResidualPattern[k][1]);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return;
+    const Eigen::Vector2f gradient(p[1], p[2]);
+    color_[k] = p[0];
+    gradient_tensor_ += gradient * gradient.transpose();
+    // DSO weights by the plain image gradient here (not the response-weighted |∇I|²).
+    weights_[k] = GradientWeight(gradient.squaredNorm());
+  }
+  valid_ = true;
+}
+
+TraceStatus ImmaturePoint::TraceOn(const FramePyramid& target, const HostToTarget& host_to_target,
+                                   const TraceOptions& options) {
+  if (last_status_ == TraceStatus::kOob) return last_status_;
+  const ImageGradF& image = target.images[0];
+  const int width = image.width();
+  const int height = image.height();
+  const float max_search = options.max_pixel_search * static_cast<float>(width + height);
+  const float lo = static_cast<float>(options.border);
+  const float hi_u = static_cast<float>(width - 1 - options.border);
+  const float hi_v = static_cast<float>(height - 1 - options.border);
+  const auto inside = [&](float x, float y) { return x > lo && y > lo && x < hi_u && y < hi_v; };
+
+  // The near end of the interval (ρ_min, usually 0: the point at infinity).
+  const Eigen::Vector3f pr = host_to_target.krki * Eigen::Vector3f(u_, v_, 1.0f);
+  const Eigen::Vector3f& kt = host_to_target.kt;
+  const Eigen::Vector3f p_min = pr + kt * idepth_min_;
+  if (!(p_min.z() > 0.0f)) return Fail(TraceStatus::kOob);
+  const float u_min = p_min.x() / p_min.z();
+  const float v_min = p_min.y() / p_min.z();
+  if (!inside(u_min, v_min)) return Fail(TraceStatus::kOob);
+
+  float u_max;
+  float v_max;
+  float dist;
+  if (bounded()) {
+    const Eigen::Vector3f p_max = pr + kt * idepth_max_;
+    if (!(p_max.z() > 0.0f)) return Fail(TraceStatus::kOob);
+    u_max = p_max.x() / p_max.z();
+    v_max = p_max.y() / p_max.z();
+    if (!inside(u_max, v_max)) return Fail(TraceStatus::kOob);
+    dist = std::hypot(u_max - u_min, v_max - v_min);
+    if (dist < options.slack_interval) {
+      // The interval is already shorter than the search could resolve in this frame.
+      last_trace_uv_ = Eigen::Vector2f(0.5f * (u_min + u_max), 0.5f * (v_min + v_max));
+      last_trace_pixel_interval_ = dist;
+      return last_status_ = TraceStatus::kSkipped;
+    }
+  } else {
+    // Unbounded: search max_search pixels from the near end in the direction of growing ρ,
+    // d/dρ π(pr + kt ρ) ∝ kt_xy − π·kt_z (DSO takes the direction from ρ = 0.01).
+    const float ddx = kt.x() - u_min * kt.z();
+    const float ddy = kt.y() - v_min * kt.z();
+    const float norm = std::hypot(ddx, ddy);
+    if (!(norm > 0.0f) || !std::isfinite(norm)) {
+      // No translation: this frame says nothing about the depth (DSO: kOob, as the direction
+      // is NaN, which would discard the point for good).
+      last_trace_uv_ = Eigen::Vector2f(u_min, v_min);
+      last_trace_pixel_interval_ = max_search;
+      return last_status_ = TraceStatus::kBadCondition;
+    }
+    dist = max_search;
+    u_max = u_min + dist * ddx / norm;
+    v_max = v_min + dist * ddy / norm;
+    if (!inside(u_max, v_max)) return Fail(TraceStatus::kOob);
+  }
+
+  // z of KRK⁻¹p + Kt ρ is (target depth)/(host depth) at ρ: the scale change of the patch.
+  if (!(idepth_min_ < 0.0f ||
+        (p_min.z() > options.min_scale_change && p_min.z() < options.max_scale_change))) {
+    return Fail(TraceStatus::kOob);
+  }
+
+  // Error bound of a match in pixels along the line: small when the pattern's gradients
+  // point along the line (a), large when they are across it (b).
+  const Eigen::Vector2f segment = options.step_size * Eigen::Vector2f(u_max - u_min, v_max - v_min);
+  const Eigen::Vector2f normal(segment.y(), -segment.x());
+  const float a = segment.dot(gradient_tensor_ * segment);
+  const float b = normal.dot(gradient_tensor_ * normal);
+  float error = a > 0.0f ? 0.2f + 0.2f * (a + b) / a : std::numeric_limits<float>::infinity();
+  if (bounded() && error * options.min_improvement_factor > dist) {
+    last_trace_uv_ = Eigen::Vector2f(0.5f * (u_min + u_max), 0.5f * (v_min + v_max));
+    last_trace_pixel_interval_ = dist;
+    return last_status_ = TraceStatus::kBadCondition;
+  }
+  error = std::min(error, 10.0f);
+
+  // Discrete search, one step_size apart along the unit direction.
+  const float dx = segment.x() / dist;
+  const float dy = segment.y() / dist;
+  if (dist > max_search) dist = max_search;
+  const int num_steps =
+      std::min(static_cast<int>(1.9999f + dist / options.step_size), options.max_steps);
+
+  // The pattern turns with the in-plane rotation (DSO's rotatePattern).
+  const Eigen::Matrix2f plane = host_to_target.krki.topLeftCorner<2, 2>();
+  std::array<Eigen::Vector2f, kPatternSize> pattern;
+  std::array<float, kPatternSize> predicted;  // a_ht·I_host + b_ht
+  for (int k = 0; k < kPatternSize; ++k) {
+    pattern[k] = plane * Eigen::Vector2f(static_cast<float>(kResidualPattern[k][0]),
+                                         static_cast<float>(kResidualPattern[k][1]));
+    predicted[k] = host_to_target.a * color_[k] + host_to_target.b;
+  }
+
+  // A deterministic sub-step shift of the start (DSO's randShift), so that the sampling
+  // positions of neighbouring points do not align.
+  const float shift = u_min * 1000.0f - std::floor(u_min * 1000.0f);
+  float x = u_min - shift * dx;
+  float y = v_min - shift * dy;
+  std::array<float, kMaxTraceSteps> energies;
+  float best_u = x;
+  float best_v = y;
+  float best_energy = 1e10f;
+  int best_index = -1;
+  for (int i = 0; i < num_steps; ++i) {
+    // Plain Huber energy, as DSO's search (the gradient weights enter from the refinement).
+    float energy = 0.0f;
+    for (int k = 0; k < kPatternSize; ++k) {
+      const float px = x + pattern[k].x();
+      const float py = y + pattern[k].y();
+      if (!InsideForBilinear(px, py, width, height)) {
+        energy += kOutsideEnergy;
+        continue;
+      }
+      energy += HuberEnergy(SampleIntensity(image, px, py) - predicted[k]);
+    }
+    energies[i] = energy;
+    if (energy < best_energy) {
+      best_energy = energy;
+      best_index = i;
+      best_u = x;
+      best_v = y;
+    }
+    x += dx;
+    y += dy;
+  }
+
+  // Uniqueness: the best energy outside ±min_test_radius steps over the best one.
+  float second_best = 1e10f;
+  for (int i = 0; i < num_steps; ++i) {
+    if ((i < best_index - options.min_test_radius || i > best_index + options.min_test_radius) &&
+        energies[i] < second_best) {
+      second_best = energies[i];
+    }
+  }
+  const float new_quality = second_best / best_energy;
+  // A long search measures uniqueness; a short one only lowers it (DSO).
+  if (new_quality < quality_ || num_steps > 10) quality_ = new_quality;
+
+  // Gauss-Newton along the line with the weighted energy; a rejected step is halved from the
+  // last accepted position.
+  float back_u = best_u;
+  float back_v = best_v;
+  float step_back = 0.0f;
+  if (options.gn_iterations > 0) best_energy = kOutsideEnergy;
+  for (int it = 0; it < options.gn_iterations; ++it) {
+    float h = 1.0f;  // regularizes a flat pattern
+    float g = 0.0f;
+    float energy = 0.0f;
+    for (int k = 0; k < kPatternSize; ++k) {
+      const float px = best_u + pattern[k].x();
+      const float py = best_v + pattern[k].y();
+      if (!InsideForBilinear(px, py, width, height)) {
+        energy += kOutsideEnergy;
+        continue;
+      }
+      float hit[3];
+      SampleBilinear(image, px, py, hit);
+      const float r = hit[0] - predicted[k];
+      const float dr = dx * hit[1] + dy * hit[2];  // ∂r/∂(steps along the line)
+      const float hw = HuberWeight(r);
+      h += hw * dr * dr;
+      g += hw * r * dr;
+      energy += weights_[k] * weights_[k] * hw * r * r * (2.0f - hw);
+    }
+    if (energy > best_energy) {
+      step_back *= 0.5f;
+      best_u = back_u + step_back * dx;
+      best_v = back_v + step_back * dy;
+    } else {
+      float step = std::clamp(-g / h, -options.gn_max_step, options.gn_max_step);
+      if (!std::isfinite(step)) step = 0.0f;
+      back_u = best_u;
+      back_v = best_v;
+      step_back = step;
+      best_u += step * dx;
+      best_v += step * dy;
+      best_energy = energy;
+    }
+    if (std::abs(step_back) < options.gn_threshold) break;
+  }
+
+  if (!(best_energy < energy_threshold_ * options.outlier_slack)) {
+    return Fail(last_status_ == TraceStatus::kOutlier ? TraceStatus::kOob : TraceStatus::kOutlier);
+  }
+
+  // The new interval is the match ± error pixels, mapped back to ρ through the line's
+  // parametrization u(ρ) = (pr_x + kt_x ρ)/(pr_z + kt_z ρ) on the dominant axis.
+  float new_min;
+  float new_max;
+  if (dx * dx > dy * dy) {
+    const auto idepth_at = [&](float u) { return (pr.z() * u - pr.x()) / (kt.x() - kt.z() * u); };
+    new_min = idepth_at(best_u - error * dx);
+    new_max = idepth_at(best_u + error * dx);
+  } else {
+    const auto idepth_at = [&](float v) { return (pr.z() * v - pr.y()) / (kt.y() - kt.z() * v); };
+    new_min = idepth_at(best_v - error * dy);
+    new_max = idepth_at(best_v + error * dy);
+  }
+  if (new_min > new_max) std::swap(new_min, new_max);
+  if (!std::isfinite(new_min) || !std::isfinite(new_max) || new_max < 0.0f) {
+    return Fail(TraceStatus::kOutlier);
+  }
+  idepth_min_ = new_min;
+  idepth_max_ = new_max;
+  last_trace_uv_ = Eigen::Vector2f(best_u, best_v);
+  last_trace_pixel_interval_ = 2.0f * error;
+  return last_status_ = TraceStatus::kGood;
+}
+
+bool CanActivate(const ImmaturePoint& point, float max_pixel_interval, float min_quality) {
+  const TraceStatus s = point.last_status();
+  const bool status_ok = s == TraceStatus::kGood || s == TraceStatus::kSkipped ||
+                         s == TraceStatus::kBadCondition || s == TraceStatus::kOob;
+  return point.valid() && status_ok && point.bounded() &&
+         point.last_trace_pixel_interval() < max_pixel_interval && point.quality() > min_quality &&
+         point.idepth_min() + point.idepth_max() > 0.0f;
+}
+
+namespace {
+
+// One target's pattern at inverse depth ρ (DSO's ImmaturePoint::linearizeResidual): the
+// energy Σ w²·Huber(r), and H = Σ w²·hw·J², g = Σ w²·hw·r·J with J = ∂r/∂ρ.
+struct TargetLinearization {
+  ImmatureResidualState state = ImmatureResidualState::kOob;
+  float energy = 0.0f;
+  float h = 0.0f;
+  float g = 0.0f;
+};
+
+TargetLinearization LinearizeTarget(const ImmaturePoint& point, const ActivationTarget& target,
+                                    float idepth, float energy_slack) {
+  const HostToTarget& ht = target.host_to_target;
+  const ImageGradF& image = target.frame->images[0];
+  // DSO's projectPoint bounds: 1.1 px from the left/top, 3 px from the right/bottom.
+  const float max_u = static_cast<float>(image.width() - 3);
+  const float max_v = static_cast<float>(image.height() - 3);
+  TargetLinearization out;
+  for (int k = 0; k < kPatternSize; ++k) {
+    const Eigen::Vector3f p =
+        ht.rki * Eigen::Vector3f(point.u() + static_cast<float>(kResidualPattern[k][0]),
+                                 point.v() + static_cast<float>(kResidualPattern[k][1]), 1.0f) +
+        ht.t * idepth;
+    if (!(p.z() > 0.0f)) return {};
+    const float inv_z = 1.0f / p.z();
+    const float un = p.x() * inv_z;
+    const float vn = p.y() * inv_z;
+    const float ku = ht.fx * un + ht.cx;
+    const float kv = ht.fy * vn + ht.cy;
+    if (!(ku > 1.1f && kv > 1.1f && ku < max_u && kv < max_v)) return {};
+    float hit[3];
+    SampleBilinear(image, ku, kv, hit);
+    const float r = hit[0] - (ht.a * point.color()[k] + ht.b);
+    const float w2 = point.weights()[k] * point.weights()[k];
+    const float hw = HuberWeight(r);
+    out.energy += w2 * hw * r * r * (2.0f - hw);
+    // ∂(ku, kv)/∂ρ = f (t_xy − π_n t_z) / z.
+    const float j = (hit[1] * ht.fx * (ht.t.x() - un * ht.t.z()) +
+                     hit[2] * ht.fy * (ht.t.y() - vn * ht.t.z())) *
+                    inv_z;
+    out.h += w2 * hw * j * j;
+    out.g += w2 * hw * r * j;
+  }
+  out.state = out.energy > target.energy_threshold ? ImmatureResidualState::kOutlier
+                                                   : ImmatureResidualState::kInlier;
+  out.energy = std::min(out.energy, target.energy_threshold * energy_slack);
+  return out;
+}
+
+}  // namespace
+
+std::optional<ActivationResult> OptimizeImmaturePoint(const ImmaturePoint& point,
+                                                      std::span<const ActivationTarget> targets,
+                                                      const ActivationOptions& options,
+                                                      ActivationFailure* failure) {
+  const auto fail = [&](ActivationFailure why) -> std::optional<ActivationResult> {
+    if (failure != nullptr) *failure = why;
+    return std::nullopt;
+  };
+  const std::size_t n = targets.size();
+  for (const ActivationTarget& t : targets) MGSO_CHECK(t.frame != nullptr, "null target frame");
+
+  // Accepted per-target state and energy; a target that left the image stays out and keeps
+  // its last accepted energy (DSO's state_state / state_energy).
+  std::vector<ImmatureResidualState> states(n, ImmatureResidualState::kInlier);
+  std::vector<float> energies(n, 0.0f);
+  std::vector<ImmatureResidualState> new_states(n);
+  std::vector<float> new_energies(n);
+
+  struct Sums {
+    float energy = 0.0f;
+    float h = 0.0f;
+    float g = 0.0f;
+  };
+  const auto linearize = [&](float idepth, float slack) {
+    Sums sums;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (states[i] == ImmatureResidualState::kOob) {
+        new_states[i] = ImmatureResidualState::kOob;
+        new_energies[i] = energies[i];
+      } else {
+        const TargetLinearization l = LinearizeTarget(point, targets[i], idepth, slack);
+        new_states[i] = l.state;
+        // Like DSO, a target that leaves the image adds its last energy but no H or g (DSO
+        // also kept the H and g of the pattern pixels before the one that left).
+        new_energies[i] = l.state == ImmatureResidualState::kOob ? energies[i] : l.energy;
+        sums.h += l.h;
+        sums.g += l.g;
+      }
+      sums.energy += new_energies[i];
+    }
+    return sums;
+  };
+
+  if (!point.valid() || !point.bounded()) return fail(ActivationFailure::kWeak);
+  float idepth = 0.5f * (point.idepth_min() + point.idepth_max());
+  Sums last = linearize(idepth, options.first_outlier_slack);
+  states = new_states;
+  energies = new_energies;
+  if (!std::isfinite(last.energy) || !(last.h >= options.min_hessian)) {
+    return fail(ActivationFailure::kWeak);
+  }
+
+  float lambda = options.initial_lambda;
+  for (int it = 0; it < options.iterations; ++it) {
+    const float step = last.g / (last.h * (1.0f + lambda));
+    const float candidate = idepth - step;
+    const Sums next = linearize(candidate, 1.0f);
+    if (!std::isfinite(next.energy) || !(next.h >= options.min_hessian)) {
+      return fail(ActivationFailure::kWeak);
+    }
+    if (next.energy < last.energy) {
+      idepth = candidate;
+      last = next;
+      states = new_states;
+      energies = new_energies;
+      lambda *= 0.5f;
+    } else {
+      lambda *= 5.0f;
+    }
+    if (std::abs(step) < options.convergence * idepth) break;
+  }
+  if (!std::isfinite(idepth)) return fail(ActivationFailure::kNoInliers);
+
+  ActivationResult result;
+  result.idepth = idepth;
+  result.hessian = last.h;
+  result.energy = last.energy;
+  result.num_inliers =
+      static_cast<int>(std::count(states.begin(), states.end(), ImmatureResidualState::kInlier));
+  result.states = std::move(states);
+  if (result.num_inliers < options.min_inliers) return fail(ActivationFailure::kNoInliers);
+  return result;
+}
+
+}  // namespace mgso::odometry

@@ -1,0 +1,124 @@
+#pragma once
+// The mapping half of the odometry (DSO's makeKeyFrame / makeNonKeyFrame): owns the window
+// of keyframes, their points and candidates and the marginalization prior. Every tracked
+// frame comes in as a MapperInput; keyframes are optimized in the window and produce a new
+// tracking reference for the tracker.
+//
+// Owned by the window optimization thread (or, in deterministic mode, called from the
+// tracking thread); communicates only through the value messages below.
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "mgso/odometry/coarse_tracker.h"
+#include "mgso/odometry/immature_point.h"
+#include "mgso/odometry/initializer.h"
+#include "mgso/odometry/odometry_events.h"
+#include "mgso/odometry/odometry_options.h"
+#include "mgso/odometry/pixel_selector.h"
+#include "mgso/odometry/window.h"
+#include "mgso/odometry/window_optimizer.h"
+#include "mgso/util/timer.h"
+
+namespace mgso::odometry {
+
+// What the initializer hands over to start a segment.
+struct Initialization {
+  std::shared_ptr<const PreparedFrame> first;
+  InitializerResult result;  // frame_from_first of the frame carrying it, and the points
+};
+
+// A tracked frame for the mapper.
+struct MapperInput {
+  std::shared_ptr<const PreparedFrame> frame;
+  int segment = 0;
+  bool is_keyframe = false;
+  int reference_keyframe = -1;  // the keyframe it was tracked against
+  SE3d ref_from_frame;          // its pose relative to that keyframe
+  AffineBrightness brightness;
+  // Set on the frame that completes the initialization: it becomes the segment's second
+  // keyframe, the initializer's first frame its first.
+  std::shared_ptr<const Initialization> initialization;
+};
+
+// A new tracking reference, built by the mapper after a keyframe's optimization.
+struct TrackingReference {
+  int segment = 0;
+  int keyframe_id = -1;
+  std::unique_ptr<CoarseTracker> tracker;  // reference set
+  // world_from_cam of every keyframe in the window at that moment.
+  std::vector<std::pair<int, SE3d>> keyframe_poses;
+};
+
+struct MapperOutput {
+  std::vector<OdometryEvent> events;
+  std::optional<TrackingReference> reference;
+  bool initialization_failed = false;  // the segment must restart
+};
+
+class LocalMapper {
+ public:
+  LocalMapper(const OdometryOptions& options, PhotometricMode mode);
+  ~LocalMapper();
+  LocalMapper(const LocalMapper&) = delete;
+  LocalMapper& operator=(const LocalMapper&) = delete;
+
+  MapperOutput Process(const MapperInput& input);
+  // Ends the current segment: final events for the keyframes in the window, then empty.
+  void EndSegment(std::vector<OdometryEvent>* events);
+
+  // Keyframes of every segment with their latest (final once marginalized) poses.
+  struct KeyframeRecord {
+    int keyframe_id = 0;
+    int frame_id = 0;
+    double timestamp = 0.0;
+    int segment = 0;
+    SE3d world_from_cam;
+  };
+  const std::vector<KeyframeRecord>& keyframes() const { return keyframes_; }
+  int active_points() const;
+  int window_size() const { return static_cast<int>(window_.size()); }
+  int failed_initializations() const { return failed_initializations_; }
+  const TimingStats& timing() const { return timing_; }
+
+ private:
+  struct Slot {
+    std::unique_ptr<Keyframe> keyframe;
+    std::vector<ImmaturePoint> candidates;
+  };
+
+  void StartSegment(const MapperInput& input, MapperOutput* out);
+  bool MakeKeyframe(const MapperInput& input, const SE3d& cam_from_world, MapperOutput* out);
+  void TraceCandidates(const PreparedFrame& frame, const SE3d& cam_from_world,
+                       const AffineBrightness& brightness);
+  void FlagKeyframesForMarginalization();
+  void AddResidualsToNewestKeyframe();
+  void ActivateCandidates();
+  void RemovePointsWithoutResiduals();
+  void FlagAndRemovePoints();
+  void SelectNewCandidates();
+  TrackingReference MakeTrackingReference() const;
+  void MarginalizeFlaggedKeyframes(std::vector<OdometryEvent>* events);
+  void EmitKeyframe(const Slot& slot, std::vector<OdometryEvent>* events) const;
+  void EmitWindowUpdate(std::vector<OdometryEvent>* events) const;
+  std::vector<KeyframePoint> PointsOf(const Keyframe& keyframe) const;
+  std::vector<Keyframe*> WindowKeyframes() const;
+  int SlotIndexOf(int keyframe_id) const;
+  SE3d CamFromWorldOf(int keyframe_id) const;
+
+  OdometryOptions options_;
+  PhotometricMode mode_;
+  WindowOptimizer optimizer_;
+  PixelSelector selector_;
+  std::vector<std::unique_ptr<Slot>> window_;  // oldest first
+  MarginalizationPrior prior_;
+  double min_activation_distance_;
+  int segment_ = -1;
+  int segment_keyframes_ = 0;              // keyframes made in the current segment
+  std::vector<KeyframeRecord> keyframes_;  // indexed by keyframe id
+  int failed_initializations_ = 0;
+  TimingStats timing_;
+};
+
+}  // namespace mgso::odometry

@@ -1,0 +1,94 @@
+#pragma once
+// Monocular visual odometry: the DSO method end to end (DSO's FullSystem). Every frame is
+// tracked against the newest keyframe; keyframes enter a sliding window optimized by
+// photometric bundle adjustment; candidate points are traced along epipolar lines in every
+// frame and activated into the window; points and keyframes leave it by marginalization.
+//
+// Per frame (AddFrame): initialization (until the initializer has a baseline), then
+// tracking with the motion hypotheses, then either a non-keyframe (trace candidates) or a
+// keyframe (trace, choose keyframes to marginalize, insert, activate candidates,
+// optimize, set the new tracking reference, remove or marginalize points, select new
+// candidates, marginalize keyframes). Tracking loss or a failed initialization starts a new
+// segment with a new initializer, instead of stopping as DSO does.
+//
+// Thread ownership: AddFrame, Finish and the accessors belong to the caller's (tracking)
+// thread, which owns the FrameTracker. The LocalMapper (window, points, prior) belongs to
+// the mapping thread when threaded, and is called inside AddFrame otherwise. They exchange
+// only MapperInput (tracker → mapper, bounded queue) and MapperOutput (mapper → tracker:
+// events and new tracking references) values.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mgso/odometry/frame_tracker.h"
+#include "mgso/odometry/local_mapper.h"
+#include "mgso/odometry/odometry_events.h"
+#include "mgso/odometry/odometry_options.h"
+#include "mgso/util/timer.h"
+
+namespace mgso::odometry {
+
+struct TrajectoryEntry {
+  int frame_id = 0;
+  double timestamp = 0.0;
+  int segment = 0;
+  bool is_keyframe = false;
+  SE3d world_from_cam;
+};
+
+struct OdometryStats {
+  int frames = 0;
+  int tracked_frames = 0;
+  int keyframes = 0;
+  int segments = 0;  // 1 + reinitializations
+  int lost = 0;      // tracking losses
+  int failed_initializations = 0;
+  int active_points = 0;  // in the window now
+  int window_size = 0;
+};
+
+class Odometry {
+ public:
+  // threaded: the window optimization runs in its own thread and hands new tracking
+  // references over without the tracker waiting (except for the first reference of a
+  // segment); otherwise everything runs inside AddFrame, in order, and results repeat bit
+  // for bit.
+  Odometry(const OdometryOptions& options, PhotometricMode mode, bool threaded = false);
+  ~Odometry();
+  Odometry(const Odometry&) = delete;
+  Odometry& operator=(const Odometry&) = delete;
+
+  // Processes the next input frame (tracking thread); appends what happened to `events`
+  // (in threaded mode, with the mapper's events that arrived meanwhile).
+  void AddFrame(std::shared_ptr<const PreparedFrame> frame, std::vector<OdometryEvent>* events);
+  // Waits for the mapper to finish its queue, then emits final events for the keyframes
+  // still in the window.
+  void Finish(std::vector<OdometryEvent>* events);
+
+  // Every tracked frame with its final pose: its keyframe's latest pose times the frame's
+  // pose relative to it. Call after Finish.
+  std::vector<TrajectoryEntry> Trajectory() const;
+  std::vector<TrajectoryEntry> KeyframeTrajectory() const;
+  OdometryStats stats() const;
+  // Tracking-thread timings and mapping timings (merged).
+  TimingStats timing() const;
+  const OdometryOptions& options() const { return options_; }
+  PhotometricMode mode() const { return mode_; }
+  bool threaded() const { return threaded_; }
+
+ private:
+  struct Worker;
+  void HandleMapperOutput(MapperOutput output, std::vector<OdometryEvent>* events);
+  void DrainWorker(std::vector<OdometryEvent>* events, bool wait_for_reference);
+
+  OdometryOptions options_;
+  PhotometricMode mode_;
+  bool threaded_;
+  FrameTracker tracker_;
+  std::unique_ptr<LocalMapper> mapper_;  // owned by the worker thread when threaded
+  std::unique_ptr<Worker> worker_;
+  bool finished_ = false;
+};
+
+}  // namespace mgso::odometry

@@ -1,0 +1,82 @@
+#pragma once
+// What the odometry tells the rest of the system (the mapper, the trajectory writer), as
+// value types: nothing here refers to the odometry's internal state. Images are shared
+// immutable data.
+//
+// Conventions: poses are world_from_cam in the current segment's world (the first
+// keyframe of the segment is its origin; its scale is arbitrary, mean inverse depth 1 at
+// initialization). A tracking loss starts a new segment with its own world and scale.
+
+#include <memory>
+#include <variant>
+#include <vector>
+
+#include "mgso/geometry/se3.h"
+#include "mgso/image/image.h"
+
+namespace mgso::odometry {
+
+// A point of a keyframe: host pixel, inverse depth, colour (RGB in [0, 1]) and how it was
+// made.
+struct KeyframePoint {
+  enum class Source : std::uint8_t { kActive = 0, kMarginalized = 1 };
+  float u = 0.0f;
+  float v = 0.0f;
+  float idepth = 0.0f;
+  float idepth_hessian = 0.0f;  // confidence of the inverse depth
+  std::array<float, 3> rgb{};
+  Source source = Source::kActive;
+};
+
+// Every input frame, when it has been tracked (or found lost).
+struct FramePoseEvent {
+  int frame_id = 0;
+  double timestamp = 0.0;
+  int segment = 0;
+  bool tracked = false;  // false: lost (no pose) or still initializing
+  bool is_keyframe = false;
+  SE3d world_from_cam;  // at tracking time; refined later through keyframe updates
+  double tracking_rmse = 0.0;
+};
+
+// A new keyframe, after its first window optimization.
+struct KeyframeEvent {
+  int keyframe_id = 0;
+  int frame_id = 0;
+  double timestamp = 0.0;
+  int segment = 0;
+  SE3d world_from_cam;
+  std::shared_ptr<const ImageRgb8> rgb;  // undistorted colour image
+  std::vector<KeyframePoint> points;     // the points it hosts
+};
+
+// After each window optimization: the current poses of the window's keyframes and their
+// hosted points (active ones first, then those already marginalized).
+struct WindowUpdateEvent {
+  int segment = 0;
+  struct Entry {
+    int keyframe_id = 0;
+    SE3d world_from_cam;
+    std::vector<KeyframePoint> points;
+  };
+  std::vector<Entry> keyframes;
+};
+
+// A keyframe leaves the window (marginalized): its final pose and points.
+struct KeyframeFinalEvent {
+  int keyframe_id = 0;
+  int segment = 0;
+  SE3d world_from_cam;
+  std::vector<KeyframePoint> points;
+};
+
+// Tracking was lost (or initialization failed) and a new segment begins.
+struct SegmentStartEvent {
+  int segment = 0;
+  int first_frame_id = 0;
+};
+
+using OdometryEvent = std::variant<FramePoseEvent, KeyframeEvent, WindowUpdateEvent,
+                                   KeyframeFinalEvent, SegmentStartEvent>;
+
+}  // namespace mgso::odometry

@@ -1,0 +1,73 @@
+#pragma once
+// Every setting of the odometry, with DSO's defaults (reference/dso.md); one tree of option
+// groups (selection, tracker, keyframe, initializer, trace, activation, window).
+
+#include <string>
+#include <vector>
+
+#include "mgso/odometry/affine_brightness.h"
+#include "mgso/odometry/coarse_tracker.h"
+#include "mgso/odometry/immature_point.h"
+#include "mgso/odometry/initializer.h"
+#include "mgso/odometry/keyframe_policy.h"
+#include "mgso/odometry/pixel_selector.h"
+#include "mgso/odometry/window_optimizer.h"
+#include "mgso/util/options.h"
+
+namespace mgso::odometry {
+
+struct OdometryOptions {
+  // calibrated, free, fixed, or auto (calibrated when the input has a photometric
+  // calibration and exposure times, free otherwise).
+  std::string photometric_mode = "auto";
+  int point_density = 2000;     // active points in the window (setting_desiredPointDensity)
+  int immature_density = 1500;  // new candidates per keyframe (setting_desiredImmatureDensity)
+  int min_frames = 5;           // keyframes kept in the window at least (setting_minFrames)
+  int max_frames = 7;           // window size before one is marginalized (setting_maxFrames)
+  double min_points_remaining = 0.05;                    // setting_minPointsRemaining
+  double max_log_affine_in_window = 0.7;                 // setting_maxLogAffFacInWindow
+  double initial_activation_distance = 2.0;              // currentMinActDist at start
+  int min_good_active_residuals = 3;                     // setting_minGoodActiveResForMarg
+  int min_good_residuals_for_marginalization = 4;        // setting_minGoodResForMarg
+  double min_idepth_hessian_for_marginalization = 50.0;  // setting_minIdepthH_marg
+  // Window RMSE above which the initialization is deemed failed, at the 2nd, 3rd and 4th
+  // keyframe of a segment (DSO's 20, 13, 9).
+  std::vector<double> initialization_failure_rmse = {20.0, 13.0, 9.0};
+
+  PixelSelectorOptions selection;
+  CoarseTrackerOptions tracker;
+  KeyframePolicyOptions keyframe;
+  InitializerOptions initializer;
+  TraceOptions trace;
+  ActivationOptions activation;
+  WindowOptimizerOptions window;
+
+  template <class V>
+  void VisitFields(V&& v) {
+    v("photometric_mode", photometric_mode);
+    v("point_density", point_density);
+    v("immature_density", immature_density);
+    v("min_frames", min_frames);
+    v("max_frames", max_frames);
+    v("min_points_remaining", min_points_remaining);
+    v("max_log_affine_in_window", max_log_affine_in_window);
+    v("initial_activation_distance", initial_activation_distance);
+    v("min_good_active_residuals", min_good_active_residuals);
+    v("min_good_residuals_for_marginalization", min_good_residuals_for_marginalization);
+    v("min_idepth_hessian_for_marginalization", min_idepth_hessian_for_marginalization);
+    v("initialization_failure_rmse", initialization_failure_rmse);
+    v("selection", selection);
+    v("tracker", tracker);
+    v("keyframe", keyframe);
+    v("initializer", initializer);
+    v("trace", trace);
+    v("activation", activation);
+    v("window", window);
+  }
+  void Validate() const;
+};
+
+// The photometric mode to use for an input.
+PhotometricMode ResolvePhotometricMode(const std::string& option, bool calibrated_input);
+
+}  // namespace mgso::odometry

@@ -1,0 +1,112 @@
+#include "mgso/odometry/window_residual.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mgso/image/bilinear.h"
+
+namespace mgso::odometry {
+
+PairPrecalc MakePairPrecalc(const Keyframe& host, const Keyframe& target,
+                            const PinholeCamera& camera) {
+  PairPrecalc p;
+  const SE3d target_from_host = target.cam_from_world() * host.cam_from_world().Inverse();
+  const Mat3d K = camera.K();
+  p.KRKi = (K * target_from_host.rotation_matrix() * camera.KInverse()).cast<float>();
+  p.Kt = (K * target_from_host.translation()).cast<float>();
+  const SE3d fej = target.cam_from_world_fej * host.cam_from_world_fej.Inverse();
+  p.R_fej = fej.rotation_matrix();
+  p.t_fej = fej.translation();
+  p.minus_adjoint_fej = -fej.Adjoint();
+  const Vec2d rel = RelativeBrightness(host.exposure(), target.exposure(), host.brightness(),
+                                       target.brightness());
+  p.a_rel = static_cast<float>(rel[0]);
+  p.b_rel = static_cast<float>(rel[1]);
+  p.a_rel_fej = RelativeBrightness(host.exposure(), target.exposure(), host.brightness_fej,
+                                   target.brightness_fej)[0];
+  p.b_host_fej = host.brightness_fej.b;
+  return p;
+}
+
+ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
+                               const Keyframe& target, const PairPrecalc& pair,
+                               const PinholeCamera& camera, PointResidual* residual,
+                               ResidualLinearization* lin) {
+  const ImageGradF& image = target.frame->pyramid.images[0];
+  const float w_max = static_cast<float>(image.width() - 3);
+  const float h_max = static_cast<float>(image.height() - 3);
+  const float idepth = point.idepth;
+
+  // Centre projection at the current state (stored for the tracking reference).
+  const Vec3f centre = pair.KRKi * Vec3f(point.u, point.v, 1.0f) + pair.Kt * idepth;
+  if (!(centre.z() > 0)) return ResidualState::kOob;
+  residual->projected_u = centre.x() / centre.z();
+  residual->projected_v = centre.y() / centre.z();
+  residual->projected_idepth = idepth / centre.z();
+  if (!(residual->projected_idepth > 0)) return ResidualState::kOob;
+
+  // Geometric Jacobians of the centre pixel at the linearization points, shared by the
+  // pattern (DSO): d pixel / d (relative pose) and d pixel / d ρ.
+  Eigen::Matrix<double, 2, 6> d_pixel_d_pose;
+  Eigen::Vector2d d_pixel_d_idepth;
+  if (lin != nullptr) {
+    const Vec3d q = pair.R_fej * camera.Unproject(Vec2d(point.u, point.v)) +
+                    pair.t_fej * static_cast<double>(idepth);
+    const double inv_z = 1.0 / q.z();
+    const double u = q.x() * inv_z;
+    const double v = q.y() * inv_z;
+    const double rho = static_cast<double>(idepth) * inv_z;
+    const double fx = camera.fx;
+    const double fy = camera.fy;
+    d_pixel_d_pose << fx * rho, 0, -fx * rho * u, -fx * u * v, fx * (1 + u * u), -fx * v,  //
+        0, fy * rho, -fy * rho * v, -fy * (1 + v * v), fy * u * v, fy * u;
+    d_pixel_d_idepth << fx * inv_z * (pair.t_fej.x() - pair.t_fej.z() * u),
+        fy * inv_z * (pair.t_fej.y() - pair.t_fej.z() * v);
+  }
+
+  float energy = 0.0f;
+  float weighted_gradient = 0.0f;
+  for (int j = 0; j < kPatternSize; ++j) {
+    const float pu = point.u + static_cast<float>(kResidualPattern[j][0]);
+    const float pv = point.v + static_cast<float>(kResidualPattern[j][1]);
+    const Vec3f p = pair.KRKi * Vec3f(pu, pv, 1.0f) + pair.Kt * idepth;
+    const float ku = p.x() / p.z();
+    const float kv = p.y() / p.z();
+    if (!(ku > 1.1f && kv > 1.1f && ku < w_max && kv < h_max)) return ResidualState::kOob;
+    float hit[3];
+    SampleBilinear(image, ku, kv, hit);
+    if (!std::isfinite(hit[0])) return ResidualState::kOob;
+    const float r = hit[0] - (pair.a_rel * point.color[j] + pair.b_rel);
+    // The mean of the target's and the host's gradient weights (DSO).
+    const float w = 0.5f * (GradientWeight(hit[1] * hit[1] + hit[2] * hit[2]) + point.weight[j]);
+    const float hw = HuberWeight(r);
+    energy += w * w * hw * r * r * (2.0f - hw);
+    // IRLS: residual and Jacobian rows carry √(Huber weight) · w.
+    const float s = (hw < 1.0f ? std::sqrt(hw) : 1.0f) * w;
+    weighted_gradient += s * s * (hit[1] * hit[1] + hit[2] * hit[2]);
+    if (lin != nullptr) {
+      lin->r[j] = static_cast<double>(s * r);
+      lin->weight[j] = static_cast<double>(s);
+      const Eigen::RowVector2d g(static_cast<double>(s * hit[1]), static_cast<double>(s * hit[2]));
+      const Eigen::Matrix<double, 1, 6> j_rel = g * d_pixel_d_pose;
+      lin->J.block<1, 6>(j, 0) = j_rel * pair.minus_adjoint_fej;
+      lin->J.block<1, 6>(j, 8) = j_rel;
+      // r = I_t − a_ht (I_h − b_h) − b_t with a_ht = e^{a_t − a_h} t_t/t_h.
+      const double c = static_cast<double>(point.color[j]) - pair.b_host_fej;
+      const double sd = s;
+      lin->J(j, 6) = sd * pair.a_rel_fej * c;    // ∂/∂a_h
+      lin->J(j, 7) = sd * pair.a_rel_fej;        // ∂/∂b_h
+      lin->J(j, 14) = -sd * pair.a_rel_fej * c;  // ∂/∂a_t
+      lin->J(j, 15) = -sd;                       // ∂/∂b_t
+      lin->J(j, 16) = g.dot(d_pixel_d_idepth);
+    }
+  }
+  residual->energy = energy;
+  if (energy > std::max(host.energy_threshold, target.energy_threshold) ||
+      weighted_gradient < kMinWeightedGradientSum) {
+    return ResidualState::kOutlier;
+  }
+  return ResidualState::kIn;
+}
+
+}  // namespace mgso::odometry

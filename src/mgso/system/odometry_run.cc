@@ -1,0 +1,155 @@
+#include "mgso/system/odometry_run.h"
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "mgso/eval/trajectory_metrics.h"
+#include "mgso/odometry/frame_preparer.h"
+#include "mgso/util/error.h"
+
+namespace mgso::system {
+namespace {
+
+void CollectPoints(const odometry::KeyframeFinalEvent& event, const PinholeCamera& camera,
+                   const ImageRgb8* /*unused*/, std::vector<io::CloudPoint>* out) {
+  for (const odometry::KeyframePoint& p : event.points) {
+    if (!(p.idepth > 0)) continue;
+    io::CloudPoint point;
+    point.position =
+        (event.world_from_cam * (camera.Unproject(Vec2d(p.u, p.v)) / p.idepth)).cast<float>();
+    for (int c = 0; c < 3; ++c) {
+      point.rgb[c] = static_cast<std::uint8_t>(std::lround(255.0f * p.rgb[c]));
+    }
+    point.source = static_cast<std::uint8_t>(p.source);
+    point.keyframe = event.keyframe_id;
+    point.confidence = p.idepth_hessian;
+    out->push_back(point);
+  }
+}
+
+}  // namespace
+
+OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, bool deterministic,
+                              ProgressReporter* progress) {
+  config.Validate();
+  const io::SequenceInfo& info = dataset.info();
+  const odometry::FramePreparer preparer(info);
+  const bool calibrated = preparer.photometrically_calibrated();
+  const odometry::PhotometricMode mode =
+      odometry::ResolvePhotometricMode(config.odometry.photometric_mode, calibrated);
+  spdlog::info("odometry: {} {}x{}, photometric mode {}", info.format, preparer.camera().width,
+               preparer.camera().height, odometry::PhotometricModeName(mode));
+  odometry::Odometry odometry(config.odometry, mode, /*threaded=*/!deterministic);
+
+  OdometryRunResult result;
+  const int size = dataset.size().value_or(-1);
+  const int end = config.last_frame < 0 ? size : std::min(size, config.last_frame);
+  Stopwatch wall;
+  std::vector<odometry::OdometryEvent> events;
+  double total_ms = 0.0;
+  for (int i = config.first_frame; end < 0 || i < end; i += config.frame_step) {
+    io::Frame frame;
+    try {
+      frame = dataset.ReadFrame(i);
+    } catch (const InputError& e) {
+      if (end < 0) break;  // end of a stream
+      spdlog::warn("skipping frame {}: {}", i, e.what());
+      ++result.unreadable_frames;
+      continue;
+    }
+    ++result.frames_read;
+    Stopwatch watch;
+    auto prepared = std::make_shared<odometry::PreparedFrame>(preparer.Prepare(frame));
+    odometry.AddFrame(std::move(prepared), &events);
+    const double ms = watch.ElapsedMs();
+    total_ms += ms;
+    result.max_frame_ms = std::max(result.max_frame_ms, ms);
+    for (const odometry::OdometryEvent& event : events) {
+      if (const auto* final_event = std::get_if<odometry::KeyframeFinalEvent>(&event)) {
+        CollectPoints(*final_event, preparer.camera(), nullptr, &result.points);
+      }
+    }
+    events.clear();
+    if (progress != nullptr) {
+      const odometry::OdometryStats s = odometry.stats();
+      progress->Update(result.frames_read, "kf " + std::to_string(s.keyframes) + " | pts " +
+                                               std::to_string(s.active_points) + " | seg " +
+                                               std::to_string(s.segments));
+    }
+  }
+  odometry.Finish(&events);
+  for (const odometry::OdometryEvent& event : events) {
+    if (const auto* final_event = std::get_if<odometry::KeyframeFinalEvent>(&event)) {
+      CollectPoints(*final_event, preparer.camera(), nullptr, &result.points);
+    }
+  }
+  if (progress != nullptr) progress->Finish();
+  result.trajectory = odometry.Trajectory();
+  result.keyframes = odometry.KeyframeTrajectory();
+  result.stats = odometry.stats();
+  result.timing = odometry.timing();
+  result.wall_s = wall.ElapsedSeconds();
+  result.mean_frame_ms = result.frames_read > 0 ? total_ms / result.frames_read : 0.0;
+  return result;
+}
+
+std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntry>& entries) {
+  std::ostringstream out;
+  out << "# timestamp tx ty tz qx qy qz qw (world_from_cam; each segment has its own world "
+         "frame and scale)\n";
+  int segment = -1;
+  char line[256];
+  for (const odometry::TrajectoryEntry& e : entries) {
+    if (e.segment != segment) {
+      segment = e.segment;
+      out << "# segment " << segment << "\n";
+    }
+    const Vec3d& t = e.world_from_cam.translation();
+    const Eigen::Quaterniond& q = e.world_from_cam.unit_quaternion();
+    std::snprintf(line, sizeof(line), "%.6f %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", e.timestamp,
+                  t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    out << line;
+  }
+  return out.str();
+}
+
+void AddTrajectoryMetrics(const std::vector<odometry::TrajectoryEntry>& trajectory,
+                          const std::vector<io::TimedPose>& ground_truth, double tolerance_s,
+                          nlohmann::json* metrics) {
+  if (ground_truth.empty()) return;
+  std::map<int, std::vector<io::TimedPose>> segments;
+  for (const odometry::TrajectoryEntry& e : trajectory) {
+    segments[e.segment].push_back({e.timestamp, e.world_from_cam});
+  }
+  double sum_sq = 0.0;
+  int count = 0;
+  double path = 0.0;
+  nlohmann::json per_segment = nlohmann::json::array();
+  for (const auto& [segment, poses] : segments) {
+    const auto pairs = eval::AssociateByTimestamp(poses, ground_truth, tolerance_s);
+    const auto ate = eval::ComputeAte(pairs, AlignmentType::kSim3);
+    if (!ate) continue;
+    sum_sq += ate->rmse * ate->rmse * ate->num_poses;
+    count += ate->num_poses;
+    path += ate->path_length;
+    per_segment.push_back({{"segment", segment},
+                           {"frames", ate->num_poses},
+                           {"ate_rmse_m", ate->rmse},
+                           {"path_length_m", ate->path_length},
+                           {"scale", ate->alignment.scale()}});
+  }
+  if (count == 0) return;
+  const double rmse = std::sqrt(sum_sq / count);
+  (*metrics)["ate_rmse_m"] = rmse;
+  (*metrics)["ate_alignment"] = "sim3 per segment";
+  (*metrics)["ate_frames"] = count;
+  (*metrics)["path_length_m"] = path;
+  (*metrics)["ate_percent_of_path"] = path > 0 ? 100.0 * rmse / path : 0.0;
+  (*metrics)["ate_segments"] = per_segment;
+}
+
+}  // namespace mgso::system
