@@ -1,0 +1,18 @@
+# 3D Gaussian Splatting on the CPU: the Gaussian store, projection and its VJP, the tile
+# rasterizer forward and backward, L1 + SSIM loss, Adam, densification, PLY, training.
+mgso_add_library(NAME splat
+  SRCS gaussians.cc projected.cc
+       covariance.cc spherical_harmonics.cc projection.cc
+       tile_binning.cc rasterizer.cc reference_rasterizer.cc
+       image_loss.cc
+       adam.cc densification.cc splat_ply.cc
+  DEPS mgso::util mgso::geometry mgso::camera mgso::image
+  PRIVATE_DEPS TBB::tbb)
+
+mgso_add_test(NAME splat
+  SRCS gaussians_test.cc
+       covariance_test.cc spherical_harmonics_test.cc projection_test.cc
+       rasterizer_test.cc
+       image_loss_test.cc
+       adam_test.cc densification_test.cc splat_ply_test.cc
+  DEPS mgso::splat)

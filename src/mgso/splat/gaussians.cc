@@ -1,0 +1,109 @@
+#include "mgso/splat/gaussians.h"
+
+#include <algorithm>
+#include <cstddef>
+
+#include "mgso/util/error.h"
+
+namespace mgso::splat {
+
+int Gaussians::Dims(Param p) const {
+  switch (p) {
+    case Param::kPosition:
+    case Param::kLogScale:
+    case Param::kColor:
+      return 3;
+    case Param::kRotation:
+      return 4;
+    case Param::kOpacity:
+      return 1;
+    case Param::kShRest:
+      return 3 * ShRestCoefficients(sh_degree);
+  }
+  return 0;
+}
+
+std::vector<float>& Gaussians::Data(Param p) {
+  return const_cast<std::vector<float>&>(static_cast<const Gaussians&>(*this).Data(p));
+}
+
+const std::vector<float>& Gaussians::Data(Param p) const {
+  switch (p) {
+    case Param::kPosition:
+      return position;
+    case Param::kLogScale:
+      return log_scale;
+    case Param::kRotation:
+      return rotation;
+    case Param::kOpacity:
+      return opacity_logit;
+    case Param::kColor:
+      return color;
+    case Param::kShRest:
+      return sh_rest;
+  }
+  return position;
+}
+
+Gaussians Gaussians::Zeros(int n, int sh_degree) {
+  MGSO_CHECK(n >= 0 && sh_degree >= 0 && sh_degree <= 3, "bad Gaussians shape " << n << ", degree " << sh_degree);
+  Gaussians g;
+  g.sh_degree = sh_degree;
+  for (int p = 0; p < kNumParams; ++p) {
+    g.Data(static_cast<Param>(p)).assign(static_cast<std::size_t>(n) * g.Dims(static_cast<Param>(p)), 0.0f);
+  }
+  return g;
+}
+
+void Gaussians::SetZero() {
+  for (int p = 0; p < kNumParams; ++p) {
+    std::vector<float>& data = Data(static_cast<Param>(p));
+    std::fill(data.begin(), data.end(), 0.0f);
+  }
+}
+
+void Gaussians::AppendRow(const Gaussians& source, int i) {
+  MGSO_CHECK(source.sh_degree == sh_degree, "appending a row of another SH degree");
+  MGSO_CHECK(i >= 0 && i < source.size(), "row " << i << " out of range");
+  for (int p = 0; p < kNumParams; ++p) {
+    const auto param = static_cast<Param>(p);
+    const int d = Dims(param);
+    const std::vector<float>& from = source.Data(param);
+    std::vector<float>& to = Data(param);
+    to.insert(to.end(), from.begin() + static_cast<std::ptrdiff_t>(i) * d,
+              from.begin() + static_cast<std::ptrdiff_t>(i + 1) * d);
+  }
+}
+
+void Gaussians::AppendZeros(int n) {
+  for (int p = 0; p < kNumParams; ++p) {
+    const auto param = static_cast<Param>(p);
+    std::vector<float>& to = Data(param);
+    to.resize(to.size() + static_cast<std::size_t>(n) * Dims(param), 0.0f);
+  }
+}
+
+void Gaussians::Compact(std::span<const std::uint8_t> keep) {
+  MGSO_CHECK(static_cast<int>(keep.size()) == size(), "keep mask of " << keep.size() << " rows for " << size());
+  for (int p = 0; p < kNumParams; ++p) {
+    const auto param = static_cast<Param>(p);
+    const std::size_t d = static_cast<std::size_t>(Dims(param));
+    std::vector<float>& data = Data(param);
+    std::size_t out = 0;
+    for (std::size_t i = 0; i < keep.size(); ++i) {
+      if (!keep[i]) continue;
+      if (out != i) std::copy_n(data.begin() + static_cast<std::ptrdiff_t>(i * d), d, data.begin() + static_cast<std::ptrdiff_t>(out * d));
+      ++out;
+    }
+    data.resize(out * d);
+  }
+}
+
+void Gaussians::Reserve(int n) {
+  for (int p = 0; p < kNumParams; ++p) {
+    const auto param = static_cast<Param>(p);
+    Data(param).reserve(static_cast<std::size_t>(n) * Dims(param));
+  }
+}
+
+}  // namespace mgso::splat
