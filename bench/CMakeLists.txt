@@ -8,3 +8,8 @@ if(MGSO_BUILD_BENCHMARKS)
   target_link_libraries(mgso_odometry_sequence_bench PRIVATE mgso::odometry mgso::synth
                         mgso_compile_options)
 endif()
+if(MGSO_BUILD_BENCHMARKS)
+  add_executable(mgso_splat_training_bench splat_training_bench.cc)
+  target_link_libraries(mgso_splat_training_bench PRIVATE mgso::splat mgso_compile_options)
+endif()
+mgso_add_benchmark(NAME splat_rasterizer SRCS splat_rasterizer_bench.cc DEPS mgso::splat)

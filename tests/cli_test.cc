@@ -17,7 +17,7 @@ TEST(Cli, HelpListsCommands) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const std::string command : {"calib", "info", "synth", "odometry"}) {
+  for (const std::string command : {"calib", "info", "synth", "odometry", "train"}) {
     const auto result = RunMgso({command, "--help"});
     EXPECT_EQ(result.exit_code, 0) << command << ": " << result.output;
     EXPECT_NE(result.output.find("Usage"), std::string::npos) << result.output;

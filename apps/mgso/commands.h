@@ -24,5 +24,6 @@ Command RegisterCalibCommand(CLI::App& app);
 Command RegisterInfoCommand(CLI::App& app);
 Command RegisterSynthCommand(CLI::App& app);
 Command RegisterOdometryCommand(CLI::App& app);
+Command RegisterTrainCommand(CLI::App& app);
 
 }  // namespace mgso::app

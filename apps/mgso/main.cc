@@ -31,6 +31,7 @@ int RunMain(int argc, char** argv) {
       RegisterInfoCommand(app),
       RegisterSynthCommand(app),
       RegisterOdometryCommand(app),
+      RegisterTrainCommand(app),
   };
 
   try {

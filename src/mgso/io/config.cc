@@ -105,7 +105,17 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "file does not exist");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "cannot be opened");
-  std::ostringstream buffer;
+  // One read sized from the file (a growing stream buffer copies large maps many times).
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > 0) {
+    std::string text(static_cast<std::size_t>(size), '\0');
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size) {
+      throw InputError(path.string(), "read failed");
+    }
+    return text;
+  }
+  std::ostringstream buffer;  // size unknown (a pipe, a special file): read to the end
   buffer << in.rdbuf();
   if (in.bad()) throw InputError(path.string(), "read failed");
   return buffer.str();

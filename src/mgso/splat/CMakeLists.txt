@@ -6,7 +6,8 @@ mgso_add_library(NAME splat
        tile_binning.cc rasterizer.cc reference_rasterizer.cc
        image_loss.cc
        adam.cc densification.cc splat_ply.cc
-  DEPS mgso::util mgso::geometry mgso::camera mgso::image
+       renderer.cc initialization.cc trainer.cc
+  DEPS mgso::util mgso::geometry mgso::camera mgso::image mgso::io
   PRIVATE_DEPS TBB::tbb)
 
 mgso_add_test(NAME splat
@@ -15,4 +16,5 @@ mgso_add_test(NAME splat
        rasterizer_test.cc
        image_loss_test.cc
        adam_test.cc densification_test.cc splat_ply_test.cc
+       renderer_test.cc initialization_test.cc
   DEPS mgso::splat)

@@ -46,11 +46,13 @@ const std::vector<float>& Gaussians::Data(Param p) const {
 }
 
 Gaussians Gaussians::Zeros(int n, int sh_degree) {
-  MGSO_CHECK(n >= 0 && sh_degree >= 0 && sh_degree <= 3, "bad Gaussians shape " << n << ", degree " << sh_degree);
+  MGSO_CHECK(n >= 0 && sh_degree >= 0 && sh_degree <= 3,
+             "bad Gaussians shape " << n << ", degree " << sh_degree);
   Gaussians g;
   g.sh_degree = sh_degree;
   for (int p = 0; p < kNumParams; ++p) {
-    g.Data(static_cast<Param>(p)).assign(static_cast<std::size_t>(n) * g.Dims(static_cast<Param>(p)), 0.0f);
+    g.Data(static_cast<Param>(p))
+        .assign(static_cast<std::size_t>(n) * g.Dims(static_cast<Param>(p)), 0.0f);
   }
   return g;
 }
@@ -63,6 +65,7 @@ void Gaussians::SetZero() {
 }
 
 void Gaussians::AppendRow(const Gaussians& source, int i) {
+  MGSO_CHECK(&source != this, "appending a row of the store to itself (copy it first)");
   MGSO_CHECK(source.sh_degree == sh_degree, "appending a row of another SH degree");
   MGSO_CHECK(i >= 0 && i < source.size(), "row " << i << " out of range");
   for (int p = 0; p < kNumParams; ++p) {
@@ -84,7 +87,8 @@ void Gaussians::AppendZeros(int n) {
 }
 
 void Gaussians::Compact(std::span<const std::uint8_t> keep) {
-  MGSO_CHECK(static_cast<int>(keep.size()) == size(), "keep mask of " << keep.size() << " rows for " << size());
+  MGSO_CHECK(static_cast<int>(keep.size()) == size(),
+             "keep mask of " << keep.size() << " rows for " << size());
   for (int p = 0; p < kNumParams; ++p) {
     const auto param = static_cast<Param>(p);
     const std::size_t d = static_cast<std::size_t>(Dims(param));
@@ -92,7 +96,9 @@ void Gaussians::Compact(std::span<const std::uint8_t> keep) {
     std::size_t out = 0;
     for (std::size_t i = 0; i < keep.size(); ++i) {
       if (!keep[i]) continue;
-      if (out != i) std::copy_n(data.begin() + static_cast<std::ptrdiff_t>(i * d), d, data.begin() + static_cast<std::ptrdiff_t>(out * d));
+      if (out != i)
+        std::copy_n(data.begin() + static_cast<std::ptrdiff_t>(i * d), d,
+                    data.begin() + static_cast<std::ptrdiff_t>(out * d));
       ++out;
     }
     data.resize(out * d);

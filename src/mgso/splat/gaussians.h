@@ -26,7 +26,7 @@ enum class Param : int { kPosition = 0, kLogScale, kRotation, kOpacity, kColor, 
 inline constexpr int kNumParams = 6;
 
 struct Gaussians {
-  int sh_degree = 0;               // 0..3
+  int sh_degree = 0;                 // 0..3
   std::vector<float> position;       // [N, 3] world
   std::vector<float> log_scale;      // [N, 3] ŝ, s = exp(ŝ)
   std::vector<float> rotation;       // [N, 4] raw quaternion (w, x, y, z), used normalized
@@ -48,7 +48,8 @@ struct Gaussians {
   static Gaussians ZerosLike(const Gaussians& like) { return Zeros(like.size(), like.sh_degree); }
   void SetZero();
 
-  // Appends row `i` of `source` (same sh_degree).
+  // Appends row `i` of `source` (same sh_degree; another store: inserting from its own
+  // arrays would read moved memory).
   void AppendRow(const Gaussians& source, int i);
   // Appends n zero rows.
   void AppendZeros(int n);

@@ -1,1 +1,581 @@
-// placeholder: being written
+#include "mgso/splat/rasterizer.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#include "mgso/util/error.h"
+#include "mgso/util/options.h"
+
+// The SIMD code uses GCC/Clang vector extensions (portable, no intrinsics). Only functions
+// with internal linkage take vectors, so GCC's ABI note for vectors wider than the target's
+// registers (possible with MGSO_RASTER_LANES) does not apply.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+namespace mgso::splat {
+namespace {
+
+// SIMD width: 16 float lanes with AVX-512, 8 with AVX, 4 otherwise (MGSO_RASTER_LANES
+// overrides). Instances whose span lies within one half-width group of a tile row use the
+// half width (on the AVX-512 development machine, where a 16-lane op costs two 8-lane ones,
+// that saves the idle half for small Gaussians).
+#if !defined(MGSO_RASTER_LANES)
+#if defined(__AVX512F__)
+#define MGSO_RASTER_LANES 16
+#elif defined(__AVX__)
+#define MGSO_RASTER_LANES 8
+#else
+#define MGSO_RASTER_LANES 4
+#endif
+#endif
+constexpr int kLanes = MGSO_RASTER_LANES;
+constexpr int kNarrowLanes = kLanes >= 8 ? kLanes / 2 : kLanes;
+static_assert(kLanes == 4 || kLanes == 8 || kLanes == 16);
+
+template <int W>
+struct Simd {
+  typedef float F __attribute__((vector_size(W * sizeof(float))));
+  typedef std::int32_t I __attribute__((vector_size(W * sizeof(std::int32_t))));
+};
+template <int W>
+using FloatW = typename Simd<W>::F;
+template <int W>
+using IntW = typename Simd<W>::I;
+using FloatV = FloatW<kLanes>;
+using IntV = IntW<kLanes>;
+
+// Per instance (tile, Gaussian) gradient slot, at the instance's flat position: rgb,
+// opacity, mean (u, v), conic (A, B, C), depth, AbsGS (|u|, |v|).
+constexpr int kSlotValues = 12;
+enum SlotIndex : int {
+  kSlotR = 0,
+  kSlotG,
+  kSlotB,
+  kSlotOpacity,
+  kSlotU,
+  kSlotV,
+  kSlotA,
+  kSlotBB,
+  kSlotC,
+  kSlotDepth,
+  kSlotAbsU,
+  kSlotAbsV
+};
+
+template <class V>
+inline V Splat(float x) {
+  return V{} + x;
+}
+template <class V>
+inline V SplatInt(std::int32_t x) {
+  return V{} + x;
+}
+template <class M, class V>
+inline V Select(M mask, V a, V b) {
+  return mask ? a : b;
+}
+inline float Max(float a, float b) { return a > b ? a : b; }
+template <class F>
+inline F Max(F a, float b) {
+  return a > b ? a : Splat<F>(b);
+}
+template <class F>
+inline F Min(F a, float b) {
+  return a < b ? a : Splat<F>(b);
+}
+template <class F>
+inline F Abs(F a) {
+  return a < 0.0f ? -a : a;
+}
+
+template <int W>
+inline IntW<W> LaneIndex() {
+  IntW<W> v;
+  for (int i = 0; i < W; ++i) v[i] = i;
+  return v;
+}
+
+// Pairwise (halving) sum of the lanes: log2(W) shuffle-adds.
+template <int W>
+inline float HorizontalSum(FloatW<W> v) {
+  if constexpr (W == 16) {
+    return HorizontalSum<8>(__builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7) +
+                            __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15));
+  } else if constexpr (W == 8) {
+    return HorizontalSum<4>(__builtin_shufflevector(v, v, 0, 1, 2, 3) +
+                            __builtin_shufflevector(v, v, 4, 5, 6, 7));
+  } else {
+    return (v[0] + v[2]) + (v[1] + v[3]);
+  }
+}
+
+inline bool AnyLane(IntV mask) {
+  std::int32_t any = 0;
+  for (int i = 0; i < kLanes; ++i) any |= mask[i];
+  return any != 0;
+}
+
+// e^x (see FastExp in the header), written once for scalars and vectors. x = n ln 2 + r
+// with n = round(x / ln 2) (Cody–Waite split of ln 2), e^r = 1 + r q(r) with q of degree 4
+// fitted to (e^r − 1)/r at Chebyshev nodes on |r| ≤ 0.35 (relative error 2.2e-7, 2.6e-7 in
+// float), and 2ⁿ built in the exponent bits.
+template <class F, class I>
+inline F ExpCore(F x) {
+  constexpr float kLog2e = 1.44269504088896341f;
+  constexpr float kLn2Hi = 0.693359375f;  // 9 significant bits: n·kLn2Hi is exact
+  constexpr float kLn2Lo = -2.12194440e-4f;
+  constexpr float kRound = 12582912.0f;  // 1.5·2²³: t + kRound rounds t to an integer
+  // bits(kRound + n) − bits(kRound) = n, so this offset gives the biased exponent n + 127.
+  constexpr std::int32_t kExponentOffset = std::bit_cast<std::int32_t>(kRound) - 127;
+  x = Max(x, -87.0f);  // keeps 2ⁿ normal
+  const F t = x * kLog2e + kRound;
+  const F n = t - kRound;
+  const F r = (x - n * kLn2Hi) - n * kLn2Lo;
+  F q = r * 8.363774046e-03f + 4.187985510e-02f;
+  q = q * r + 1.666657329e-01f;
+  q = q * r + 4.999934733e-01f;
+  q = q * r + 1.0f;
+  const F p = q * r + 1.0f;
+  return p * std::bit_cast<F>((std::bit_cast<I>(t) - kExponentOffset) << 23);
+}
+
+// What every tile loop computes for one Gaussian at one vector of pixels; shared by forward
+// and backward (which use the same width for the same instance) so that their decisions
+// agree exactly.
+template <int W>
+struct PixelAlpha {
+  FloatW<W> g;      // G = e^power
+  FloatW<W> alpha;  // min(max_alpha, o·G)
+  IntW<W> valid;    // inside the span, power test passed and α ≥ min_alpha
+  IntW<W> flows;    // valid and not clamped (o·G ≤ max_alpha)
+};
+
+template <int W>
+inline PixelAlpha<W> EvaluateAlpha(const Rasterizer::GaussianRecord& rec, FloatW<W> dx, float b_dy,
+                                   float c_dy2, IntW<W> in_span, const RasterOptions& o) {
+  const FloatW<W> power = dx * (rec.a * dx + b_dy) + c_dy2;
+  PixelAlpha<W> pa;
+  // Lanes with power > 0 are either rounding next to the mean of a positive-definite conic
+  // (e^power is 1 to float precision) or skipped below; either way no clamp is needed.
+  pa.g = ExpCore<FloatW<W>, IntW<W>>(power);
+  const FloatW<W> o_g = rec.opacity * pa.g;
+  pa.alpha = Min(o_g, o.max_alpha);
+  pa.valid = in_span & (power <= rec.power_limit) & (pa.alpha >= o.min_alpha);
+  pa.flows = pa.valid & (o_g <= o.max_alpha);
+  return pa;
+}
+
+// Per instance: x offsets of the mean from each reached W-lane group of a tile row, and
+// which of its lanes are inside the span.
+template <int W>
+struct InstanceLanes {
+  int part_begin = 0, part_end = 0;
+  FloatW<W> dx[kTileSize / W];
+  IntW<W> in_span[kTileSize / W];
+};
+
+template <int W>
+inline InstanceLanes<W> MakeInstanceLanes(const TileSpan& span, float u, float tile_x0) {
+  InstanceLanes<W> l;
+  l.part_begin = span.x_begin / W;
+  l.part_end = (span.x_end + W - 1) / W;
+  const IntW<W> lane = LaneIndex<W>();
+  for (int p = l.part_begin; p < l.part_end; ++p) {
+    const IntW<W> x = lane + p * W;
+    l.in_span[p] = (x >= static_cast<std::int32_t>(span.x_begin)) &
+                   (x < static_cast<std::int32_t>(span.x_end));
+    l.dx[p] = u - (tile_x0 + __builtin_convertvector(x, FloatW<W>));
+  }
+  return l;
+}
+
+// Whether the span lies within one group of kNarrowLanes lanes.
+inline bool FitsNarrow(const TileSpan& span) {
+  return kNarrowLanes < kLanes && span.x_begin / kNarrowLanes == (span.x_end - 1) / kNarrowLanes;
+}
+
+struct BackwardInputs {
+  const RenderOutput* output;
+  const PixelGradients* pixel_grads;
+};
+
+struct TileGeometry {
+  int x0, y0;      // first pixel
+  int cols, rows;  // pixels inside the image
+};
+
+TileGeometry GeometryOf(const TileBinning& binning, int tile) {
+  TileGeometry g;
+  g.x0 = (tile % binning.tiles_x()) * kTileSize;
+  g.y0 = (tile / binning.tiles_x()) * kTileSize;
+  g.cols = std::min(kTileSize, binning.width() - g.x0);
+  g.rows = std::min(kTileSize, binning.height() - g.y0);
+  return g;
+}
+
+constexpr int kTilePixels = kTileSize * kTileSize;
+
+template <class V, class T>
+inline V Load(const T* p) {
+  V v;
+  std::memcpy(&v, p, sizeof(v));
+  return v;
+}
+template <class V, class T>
+inline void Store(T* p, V v) {
+  std::memcpy(p, &v, sizeof(v));
+}
+
+// Front-to-back compositing of one tile. The per-pixel state lives in plain arrays (tile
+// row-major, 16 × 16) so that reading and writing the images is simple scalar code. A pixel
+// that has stopped keeps its final T with the sign flipped (T > 0 means still compositing),
+// which saves a separate mask.
+class ForwardTile {
+ public:
+  explicit ForwardTile(const TileGeometry& geo) : geo_(geo) {
+    std::fill_n(r_, kTilePixels, 0.0f);
+    std::fill_n(g_, kTilePixels, 0.0f);
+    std::fill_n(b_, kTilePixels, 0.0f);
+    std::fill_n(d_, kTilePixels, 0.0f);
+    std::fill_n(last_, kTilePixels, 0);
+    // Pixels outside the image count as done from the start.
+    for (int row = 0; row < kTileSize; ++row) {
+      for (int x = 0; x < kTileSize; ++x) {
+        t_[row * kTileSize + x] = (row < geo.rows && x < geo.cols) ? 1.0f : -1.0f;
+      }
+    }
+  }
+
+  void Composite(std::span<const TileInstance> list,
+                 const std::vector<Rasterizer::GaussianRecord>& records, const RasterOptions& o) {
+    const int n = static_cast<int>(list.size());
+    for (int k = 0; k < n; ++k) {
+      // Stop when every pixel has saturated (checked now and then: it costs a sweep).
+      if ((k & 15) == 15 && AllDone()) break;
+      const TileInstance& inst = list[k];
+      if (FitsNarrow(inst.span)) {
+        CompositeInstance<kNarrowLanes>(k, inst, records[inst.rank], o);
+      } else {
+        CompositeInstance<kLanes>(k, inst, records[inst.rank], o);
+      }
+    }
+  }
+
+  void Write(const RasterOptions& o, RenderOutput* out) const {
+    const int width = out->width;
+    for (int row = 0; row < geo_.rows; ++row) {
+      const std::size_t first = static_cast<std::size_t>(geo_.y0 + row) * width + geo_.x0;
+      const int at = row * kTileSize;
+      float* color = out->color.data() + 3 * first;
+      for (int x = 0; x < geo_.cols; ++x) {
+        const float t = std::abs(t_[at + x]);
+        color[3 * x + 0] = r_[at + x] + t * o.background[0];
+        color[3 * x + 1] = g_[at + x] + t * o.background[1];
+        color[3 * x + 2] = b_[at + x] + t * o.background[2];
+        out->alpha[first + x] = 1.0f - t;
+        out->final_transmittance[first + x] = t;
+      }
+      std::copy_n(last_ + at, geo_.cols, out->num_contributors.data() + first);
+      if (o.render_depth) std::copy_n(d_ + at, geo_.cols, out->depth.data() + first);
+    }
+  }
+
+ private:
+  // Composites list entry k (one Gaussian) over its span, W pixels at a time.
+  template <int W>
+  void CompositeInstance(int k, const TileInstance& inst, const Rasterizer::GaussianRecord& rec,
+                         const RasterOptions& o) {
+    using F = FloatW<W>;
+    using I = IntW<W>;
+    const InstanceLanes<W> lanes =
+        MakeInstanceLanes<W>(inst.span, rec.u, static_cast<float>(geo_.x0));
+    const I position = SplatInt<I>(k + 1);
+    for (int row = inst.span.y_begin; row < inst.span.y_end; ++row) {
+      const float dy = rec.v - static_cast<float>(geo_.y0 + row);
+      const float b_dy = rec.b * dy, c_dy2 = rec.c * dy * dy;
+      for (int p = lanes.part_begin; p < lanes.part_end; ++p) {
+        const int at = row * kTileSize + p * W;
+        const F t = Load<F>(t_ + at);
+        const PixelAlpha<W> pa =
+            EvaluateAlpha<W>(rec, lanes.dx[p], b_dy, c_dy2, lanes.in_span[p] & (t > 0.0f), o);
+        const F t_next = t * (1.0f - pa.alpha);
+        const I stop = pa.valid & (t_next < o.min_transmittance);
+        const I add = pa.valid & ~stop;
+        const F w = Select(add, pa.alpha * t, Splat<F>(0.0f));
+        Store(r_ + at, Load<F>(r_ + at) + w * rec.rgb[0]);
+        Store(g_ + at, Load<F>(g_ + at) + w * rec.rgb[1]);
+        Store(b_ + at, Load<F>(b_ + at) + w * rec.rgb[2]);
+        Store(d_ + at, Load<F>(d_ + at) + w * rec.depth);
+        Store(t_ + at, Select(add, t_next, Select(stop, -t, t)));
+        Store(last_ + at, Select(add, position, Load<I>(last_ + at)));
+      }
+    }
+  }
+
+  bool AllDone() const {
+    IntV any = SplatInt<IntV>(0);
+    for (int at = 0; at < kTilePixels; at += kLanes) any |= (Load<FloatV>(t_ + at) > 0.0f);
+    return !AnyLane(any);
+  }
+
+  TileGeometry geo_;
+  alignas(64) float t_[kTilePixels];
+  alignas(64) float r_[kTilePixels];
+  alignas(64) float g_[kTilePixels];
+  alignas(64) float b_[kTilePixels];
+  alignas(64) float d_[kTilePixels];
+  alignas(64) std::int32_t last_[kTilePixels];
+};
+
+// Back-to-front pass over one tile. Per pixel it carries T (recovered from T_final) and
+// W = Σ_{j behind} α_j T_j q_j + T_final (g·bg − g_alpha), with q_j = g·c_j + g_depth z_j,
+// so that ∂L/∂α_k = T_k q_k − W / (1 − α_k) (the colour, depth and alpha terms at once).
+class BackwardTile {
+ public:
+  BackwardTile(const TileGeometry& geo, const RenderOutput& out, const PixelGradients& pg,
+               const RasterOptions& o)
+      : geo_(geo) {
+    const int width = out.width;
+    const bool has_depth = o.render_depth && !pg.depth.empty();
+    const bool has_alpha = !pg.alpha.empty();
+    if (geo.rows < kTileSize || geo.cols < kTileSize) {
+      // Pixels outside the image: no contributors, no gradient.
+      for (float* a : {t_, w_, gr_, gg_, gb_, gd_}) std::fill_n(a, kTilePixels, 0.0f);
+      std::fill_n(nc_, kTilePixels, 0);
+    }
+    for (int row = 0; row < geo_.rows; ++row) {
+      const std::size_t first = static_cast<std::size_t>(geo_.y0 + row) * width + geo_.x0;
+      const int at = row * kTileSize;
+      const float* color = pg.color.data() + 3 * first;
+      for (int x = 0; x < geo_.cols; ++x) {
+        gr_[at + x] = color[3 * x + 0];
+        gg_[at + x] = color[3 * x + 1];
+        gb_[at + x] = color[3 * x + 2];
+      }
+      std::copy_n(out.final_transmittance.data() + first, geo_.cols, t_ + at);
+      std::copy_n(out.num_contributors.data() + first, geo_.cols, nc_ + at);
+      if (has_depth) {
+        std::copy_n(pg.depth.data() + first, geo_.cols, gd_ + at);
+      } else {
+        std::fill_n(gd_ + at, geo_.cols, 0.0f);
+      }
+      const float bg_r = o.background[0], bg_g = o.background[1], bg_b = o.background[2];
+      for (int x = 0; x < geo_.cols; ++x) {
+        const float g_alpha = has_alpha ? pg.alpha[first + x] : 0.0f;
+        w_[at + x] =
+            t_[at + x] * (gr_[at + x] * bg_r + gg_[at + x] * bg_g + gb_[at + x] * bg_b - g_alpha);
+      }
+    }
+  }
+
+  void Run(std::span<const TileInstance> list,
+           const std::vector<Rasterizer::GaussianRecord>& records, const RasterOptions& o,
+           float* slots) {
+    std::int32_t n_used = 0;
+    for (int at = 0; at < kTilePixels; ++at) n_used = std::max(n_used, nc_[at]);
+    const int n = static_cast<int>(list.size());
+    std::fill(slots + static_cast<std::size_t>(n_used) * kSlotValues,
+              slots + static_cast<std::size_t>(n) * kSlotValues, 0.0f);
+    for (int k = n_used - 1; k >= 0; --k) {
+      const TileInstance& inst = list[k];
+      float* slot = slots + static_cast<std::size_t>(k) * kSlotValues;
+      if (FitsNarrow(inst.span)) {
+        Accumulate<kNarrowLanes>(k, inst, records[inst.rank], o, slot);
+      } else {
+        Accumulate<kLanes>(k, inst, records[inst.rank], o, slot);
+      }
+    }
+  }
+
+ private:
+  // Un-composites list entry k over its span, W pixels at a time, and writes its gradient.
+  template <int W>
+  void Accumulate(int k, const TileInstance& inst, const Rasterizer::GaussianRecord& rec,
+                  const RasterOptions& o, float* slot) {
+    using F = FloatW<W>;
+    using I = IntW<W>;
+    const InstanceLanes<W> lanes =
+        MakeInstanceLanes<W>(inst.span, rec.u, static_cast<float>(geo_.x0));
+    const I position = SplatInt<I>(k);
+    F acc[kSlotValues];
+    for (F& a : acc) a = Splat<F>(0.0f);
+    for (int row = inst.span.y_begin; row < inst.span.y_end; ++row) {
+      const float dy = rec.v - static_cast<float>(geo_.y0 + row);
+      const float b_dy = rec.b * dy, c_dy2 = rec.c * dy * dy;
+      const float dy2 = dy * dy;
+      // ∂power/∂u = 2a dx + b dy and ∂power/∂v = b dx + 2c dy.
+      const float dv_row = 2.0f * rec.c * dy;
+      for (int p = lanes.part_begin; p < lanes.part_end; ++p) {
+        const int at = row * kTileSize + p * W;
+        const F dx = lanes.dx[p];
+        const I in = lanes.in_span[p] & (position < Load<I>(nc_ + at));
+        const PixelAlpha<W> pa = EvaluateAlpha<W>(rec, dx, b_dy, c_dy2, in, o);
+        const F inv = 1.0f / (1.0f - pa.alpha);
+        const F t_behind = Load<F>(t_ + at);
+        const F t = Select(pa.valid, t_behind * inv, t_behind);  // T_k
+        Store(t_ + at, t);
+        const F gr = Load<F>(gr_ + at), gg = Load<F>(gg_ + at), gb = Load<F>(gb_ + at);
+        const F gd = Load<F>(gd_ + at);
+        const F q = gr * rec.rgb[0] + gg * rec.rgb[1] + gb * rec.rgb[2] + gd * rec.depth;
+        const F w = Select(pa.valid, pa.alpha * t, Splat<F>(0.0f));
+        const F w_behind = Load<F>(w_ + at);
+        const F v_alpha = t * q - w_behind * inv;
+        Store(w_ + at, w_behind + w * q);
+        acc[kSlotR] += w * gr;
+        acc[kSlotG] += w * gg;
+        acc[kSlotB] += w * gb;
+        acc[kSlotDepth] += w * gd;
+        const F v_o = Select(pa.flows, v_alpha * pa.g, Splat<F>(0.0f));  // ∂L/∂o
+        acc[kSlotOpacity] += v_o;
+        const F v_power = v_o * rec.opacity;  // ∂L/∂power = ∂L/∂G · G
+        const F du = v_power * (2.0f * rec.a * dx + b_dy);
+        const F dv = v_power * (rec.b * dx + dv_row);
+        acc[kSlotU] += du;
+        acc[kSlotV] += dv;
+        acc[kSlotAbsU] += Abs(du);
+        acc[kSlotAbsV] += Abs(dv);
+        const F v_power_dx = v_power * dx;
+        acc[kSlotA] += v_power_dx * dx;
+        acc[kSlotBB] += v_power_dx * dy;
+        acc[kSlotC] += v_power * dy2;
+      }
+    }
+    for (int s = 0; s < kSlotValues; ++s) slot[s] = HorizontalSum<W>(acc[s]);
+    // ∂power/∂A = −½dx², ∂power/∂B = −dx dy, ∂power/∂C = −½dy².
+    slot[kSlotA] *= -0.5f;
+    slot[kSlotBB] *= -1.0f;
+    slot[kSlotC] *= -0.5f;
+  }
+
+  TileGeometry geo_;
+  alignas(64) float t_[kTilePixels];
+  alignas(64) float w_[kTilePixels];
+  alignas(64) float gr_[kTilePixels];
+  alignas(64) float gg_[kTilePixels];
+  alignas(64) float gb_[kTilePixels];
+  alignas(64) float gd_[kTilePixels];
+  alignas(64) std::int32_t nc_[kTilePixels];
+};
+
+}  // namespace
+
+float FastExp(float x) { return ExpCore<float, std::int32_t>(x); }
+
+Rasterizer::Rasterizer(RasterOptions options)
+    : options_(options), pool_(std::make_unique<ThreadPool>(options.num_threads)) {
+  // The backward pass divides by 1 − α, so α must stay below 1.
+  Require(options_.max_alpha > 0.0f && options_.max_alpha < 1.0f, "splat.raster.max_alpha",
+          "must be in (0, 1)");
+  Require(options_.min_alpha >= 0.0f && options_.min_alpha <= options_.max_alpha,
+          "splat.raster.min_alpha", "must be in [0, max_alpha]");
+  Require(options_.min_transmittance >= 0.0f && options_.min_transmittance < 1.0f,
+          "splat.raster.min_transmittance", "must be in [0, 1)");
+}
+
+Rasterizer::~Rasterizer() = default;
+
+// (The parallel loops' lambdas capture at most two references, which std::function stores
+// without allocating.)
+void Rasterizer::PackRecords(const ProjectedGaussians& g) {
+  records_.resize(static_cast<std::size_t>(binning_.num_ranked()));
+  pool_->ParallelFor(0, binning_.num_ranked(), 4096, [this, &g](int begin, int end) {
+    for (int r = begin; r < end; ++r) {
+      const int i = binning_.ranked_ids()[r];
+      GaussianRecord& rec = records_[r];
+      rec.u = g.mean2d[2 * i];
+      rec.v = g.mean2d[2 * i + 1];
+      rec.a = -0.5f * g.conic[3 * i];
+      rec.b = -g.conic[3 * i + 1];
+      rec.c = -0.5f * g.conic[3 * i + 2];
+      rec.opacity = g.opacity[i];
+      for (int ch = 0; ch < 3; ++ch) rec.rgb[ch] = g.rgb[3 * i + ch];
+      rec.depth = g.depth[i];
+      rec.power_limit = IsPositiveDefinite(g.conic[3 * i], g.conic[3 * i + 1], g.conic[3 * i + 2])
+                            ? std::numeric_limits<float>::infinity()
+                            : 0.0f;
+    }
+  });
+}
+
+void Rasterizer::Forward(const ProjectedGaussians& gaussians, RenderOutput* out) {
+  const int width = gaussians.width, height = gaussians.height;
+  MGSO_CHECK(width >= 0 && height >= 0, "image size " << width << "x" << height);
+  binning_.Build(gaussians, options_.min_alpha, pool_.get());
+  PackRecords(gaussians);
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  out->width = width;
+  out->height = height;
+  out->color.resize(3 * pixels);
+  out->depth.resize(options_.render_depth ? pixels : 0);
+  out->alpha.resize(pixels);
+  out->final_transmittance.resize(pixels);
+  out->num_contributors.resize(pixels);
+  pool_->ParallelFor(0, binning_.num_tiles(), 1, [this, out](int begin, int end) {
+    for (int tile = begin; tile < end; ++tile) {
+      ForwardTile state(GeometryOf(binning_, tile));
+      state.Composite(binning_.Tile(tile), records_, options_);
+      state.Write(options_, out);
+    }
+  });
+}
+
+void Rasterizer::Backward(const ProjectedGaussians& gaussians, const RenderOutput& output,
+                          const PixelGradients& pixel_grads, ProjectedGradients* grads) {
+  const int width = gaussians.width, height = gaussians.height;
+  const std::size_t pixels = static_cast<std::size_t>(width) * height;
+  MGSO_CHECK(binning_.num_gaussians() == gaussians.size() && binning_.width() == width &&
+                 binning_.height() == height,
+             "Backward without the matching Forward");
+  MGSO_CHECK(
+      output.final_transmittance.size() == pixels && output.num_contributors.size() == pixels,
+      "render output of another size");
+  MGSO_CHECK(pixel_grads.color.size() == 3 * pixels &&
+                 (pixel_grads.depth.empty() || pixel_grads.depth.size() == pixels) &&
+                 (pixel_grads.alpha.empty() || pixel_grads.alpha.size() == pixels),
+             "pixel gradients of another size");
+  slot_grads_.resize(static_cast<std::size_t>(binning_.num_instances()) * kSlotValues);
+  const BackwardInputs inputs{&output, &pixel_grads};
+  pool_->ParallelFor(0, binning_.num_tiles(), 1, [this, &inputs](int begin, int end) {
+    for (int tile = begin; tile < end; ++tile) {
+      BackwardTile state(GeometryOf(binning_, tile), *inputs.output, *inputs.pixel_grads, options_);
+      state.Run(
+          binning_.Tile(tile), records_, options_,
+          slot_grads_.data() + static_cast<std::size_t>(binning_.TileBegin(tile)) * kSlotValues);
+    }
+  });
+  grads->Resize(gaussians.size());
+  ReduceSlots(grads);
+}
+
+// Sums each Gaussian's slots in the order of InstancesOf (fixed, so the result is
+// deterministic). The reads are scattered but independent, which the CPU overlaps far better
+// than scattered writes inside the tile loop.
+void Rasterizer::ReduceSlots(ProjectedGradients* grads) {
+  pool_->ParallelFor(0, binning_.num_ranked(), 2048, [this, grads](int begin, int end) {
+    for (int r = begin; r < end; ++r) {
+      float sum[kSlotValues] = {};
+      for (const std::int32_t position : binning_.InstancesOf(r)) {
+        const float* slot = slot_grads_.data() + static_cast<std::size_t>(position) * kSlotValues;
+        for (int v = 0; v < kSlotValues; ++v) sum[v] += slot[v];
+      }
+      const auto i = static_cast<std::size_t>(binning_.ranked_ids()[r]);
+      for (int ch = 0; ch < 3; ++ch) grads->rgb[3 * i + ch] = sum[kSlotR + ch];
+      grads->opacity[i] = sum[kSlotOpacity];
+      grads->mean2d[2 * i] = sum[kSlotU];
+      grads->mean2d[2 * i + 1] = sum[kSlotV];
+      grads->conic[3 * i] = sum[kSlotA];
+      grads->conic[3 * i + 1] = sum[kSlotBB];
+      grads->conic[3 * i + 2] = sum[kSlotC];
+      grads->depth[i] = sum[kSlotDepth];
+      grads->abs_mean2d[2 * i] = sum[kSlotAbsU];
+      grads->abs_mean2d[2 * i + 1] = sum[kSlotAbsV];
+    }
+  });
+}
+
+}  // namespace mgso::splat

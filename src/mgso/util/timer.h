@@ -18,6 +18,13 @@ class Stopwatch {
     return std::chrono::duration<double>(Clock::now() - start_).count();
   }
   double ElapsedMs() const { return 1e3 * ElapsedSeconds(); }
+  // Milliseconds since the last lap (or the start), and starts the next lap.
+  double LapMs() {
+    const Clock::time_point now = Clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - start_).count();
+    start_ = now;
+    return ms;
+  }
 
  private:
   Clock::time_point start_;

@@ -19,6 +19,22 @@ TEST(TimingStats, AccumulatesCountTotalAndMax) {
   EXPECT_NE(stats.Summary().find("ba: n=1"), std::string::npos);
 }
 
+TEST(Stopwatch, LapsAddUpToTheElapsedTime) {
+  Stopwatch total;
+  Stopwatch laps;
+  double sum = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    volatile double sink = 0.0;
+    for (int k = 0; k < 100000; ++k) sink = sink + k;
+    const double lap = laps.LapMs();
+    EXPECT_GE(lap, 0.0);
+    sum += lap;
+  }
+  // Every instant between the laps belongs to exactly one lap.
+  EXPECT_LE(sum, total.ElapsedMs());
+  EXPECT_GE(sum + laps.ElapsedMs(), 0.0);
+}
+
 TEST(ScopedTimer, AddsOneEntryPerScope) {
   TimingStats stats;
   for (int i = 0; i < 3; ++i) {

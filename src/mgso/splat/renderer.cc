@@ -1,0 +1,41 @@
+#include "mgso/splat/renderer.h"
+
+#include "mgso/util/error.h"
+#include "mgso/util/options.h"
+
+namespace mgso::splat {
+
+void RenderOptions::Validate() const {
+  projection.Validate();
+  Require(num_threads >= 0, "splat.render.num_threads", "must be non-negative");
+  Require(projection.min_alpha == raster.min_alpha, "splat.render.projection.min_alpha",
+          "must equal the rasterizer's α threshold (culling and compositing agree)");
+  for (float c : raster.background) {
+    Require(c >= 0.0f && c <= 1.0f, "splat.render.background", "must be in [0, 1]");
+  }
+}
+
+Renderer::Renderer(RenderOptions options)
+    : options_(std::move(options)),
+      pool_(std::make_unique<ThreadPool>(options_.num_threads)),
+      rasterizer_(options_.raster) {
+  options_.Validate();
+}
+
+const RenderOutput& Renderer::Render(const Gaussians& gaussians, const View& view) {
+  ProjectGaussians(gaussians, view, options_.projection, &projected_, pool_.get());
+  rasterizer_.Forward(projected_, &output_);
+  return output_;
+}
+
+void Renderer::Backward(const Gaussians& gaussians, const View& view,
+                        const PixelGradients& pixel_grads, Gaussians* param_grads) {
+  MGSO_CHECK(
+      param_grads->size() == gaussians.size() && param_grads->sh_degree == gaussians.sh_degree,
+      "gradient store shaped " << param_grads->size() << " for " << gaussians.size());
+  rasterizer_.Backward(projected_, output_, pixel_grads, &projected_grads_);
+  ProjectGaussiansBackward(gaussians, view, options_.projection, projected_, projected_grads_,
+                           param_grads, pool_.get());
+}
+
+}  // namespace mgso::splat

@@ -1,0 +1,72 @@
+#include "mgso/splat/trainer.h"
+
+#include <utility>
+
+#include "mgso/util/error.h"
+
+namespace mgso::splat {
+
+void TrainerOptions::Validate() const {
+  render.Validate();
+  loss.Validate();
+  adam.Validate();
+  densification.Validate();
+}
+
+Trainer::Trainer(TrainerOptions options, Gaussians initial, float scene_extent)
+    : options_(std::move(options)),
+      gaussians_(std::move(initial)),
+      scene_extent_(scene_extent),
+      renderer_(options_.render),
+      loss_(options_.loss),
+      adam_(options_.adam, scene_extent),
+      densifier_(options_.densification) {
+  options_.Validate();
+  if (!(scene_extent > 0.0f)) {
+    throw InputError("training", "the scene extent must be positive (cameras all at one place?)");
+  }
+  adam_.EnsureMoments(gaussians_);
+}
+
+TrainStepStats Trainer::Step(const View& view, const float* target, const float* mask) {
+  const int width = view.camera.width;
+  const int height = view.camera.height;
+  Stopwatch watch;
+  const RenderOutput& output = renderer_.Render(gaussians_, view);
+  timing_.Add("render", watch.LapMs());
+
+  color_gradient_.resize(static_cast<std::size_t>(width) * height * 3);
+  TrainStepStats stats;
+  stats.loss =
+      loss_.Evaluate(output.color.data(), target, width, height, 3, color_gradient_.data(), mask);
+  timing_.Add("loss", watch.LapMs());
+
+  if (gradients_.size() != gaussians_.size() || gradients_.sh_degree != gaussians_.sh_degree) {
+    gradients_ = Gaussians::ZerosLike(gaussians_);
+  } else {
+    gradients_.SetZero();
+  }
+  pixel_gradients_.color.swap(color_gradient_);
+  renderer_.Backward(gaussians_, view, pixel_gradients_, &gradients_);
+  pixel_gradients_.color.swap(color_gradient_);
+  timing_.Add("backward", watch.LapMs());
+
+  densifier_.AccumulateStats(renderer_.projected_gradients(), renderer_.projected().radius, width,
+                             height);
+  adam_.Step(&gaussians_, gradients_);
+  timing_.Add("adam", watch.LapMs());
+
+  ++iteration_;
+  stats.densify = densifier_.Step(iteration_, &gaussians_, &adam_, scene_extent_);
+  timing_.Add("densify", watch.LapMs());
+  stats.num_gaussians = gaussians_.size();
+  return stats;
+}
+
+void Trainer::AddGaussians(const Gaussians& more) {
+  MGSO_CHECK(more.sh_degree == gaussians_.sh_degree, "adding Gaussians of another SH degree");
+  adam_.EnsureMoments(gaussians_);
+  AppendGaussians(more, &gaussians_, &adam_, &densifier_.stats());
+}
+
+}  // namespace mgso::splat

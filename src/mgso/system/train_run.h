@@ -1,0 +1,120 @@
+#pragma once
+// Offline 3DGS training on a posed dataset (the `mgso train` command): the frames with
+// ground-truth poses, every eval_every-th held out for evaluation, Gaussians initialized from
+// the dataset's depth, a point cloud / 3DGS map, or at random, then `iterations` training
+// steps, with the held-out PSNR/SSIM measured along the way.
+
+#include <string>
+#include <vector>
+
+#include "mgso/io/dataset.h"
+#include "mgso/io/dataset_options.h"
+#include "mgso/splat/initialization.h"
+#include "mgso/splat/trainer.h"
+#include "mgso/util/progress.h"
+#include "mgso/util/timer.h"
+
+namespace mgso::system {
+
+struct TrainConfig {
+  io::DatasetOptions dataset;
+  splat::TrainerOptions trainer;
+  splat::InitializationOptions gaussians;
+  int iterations = 3000;
+  // "depth" (back-project the dataset's depth images), "random", or a .ply path: a point
+  // cloud (x y z [red green blue]) or a 3DGS map (f_dc_0 … properties), loaded as is.
+  std::string init = "depth";
+  int init_points = 20000;  // depth / random initialization: number of points
+  int init_views = 16;      // depth initialization: training views sampled (evenly)
+  double scale = 1.0;       // image scale; 1/scale must be an integer (2×2, 4×4 box means)
+  int eval_every = 8;       // frames with index % eval_every == 0 are held out; 0: none
+  int eval_points = 6;      // held-out evaluations along the run (the last at the end)
+  int renders = 3;          // held-out renders written beside their ground truth
+  // Densification (and with it the opacity resets) stops at this fraction of the run, as
+  // 3DGS's 15k of 30k: the Gaussians settle before the end, and no opacity reset lands on
+  // the final map. splat.densification.stop_iteration still caps it.
+  double densify_until = 0.5;
+  std::uint64_t seed = 1;  // view order and initialization sampling
+  int first_frame = 0;
+  int last_frame = -1;  // exclusive; −1: all
+  int frame_step = 1;
+
+  template <class V>
+  void VisitFields(V&& v) {
+    v("iterations", iterations);
+    v("init", init);
+    v("init_points", init_points);
+    v("init_views", init_views);
+    v("scale", scale);
+    v("eval_every", eval_every);
+    v("eval_points", eval_points);
+    v("renders", renders);
+    v("densify_until", densify_until);
+    v("seed", seed);
+    v("first_frame", first_frame);
+    v("last_frame", last_frame);
+    v("frame_step", frame_step);
+    v("dataset", dataset);
+    v("splat", trainer);
+    v("gaussians", gaussians);
+  }
+  void Validate() const;
+};
+
+// A training or held-out image: its view at the training scale and its colour.
+struct PosedImage {
+  int index = 0;
+  double timestamp = 0.0;
+  splat::View view;
+  ImageRgb8 rgb;
+};
+
+struct ImageQuality {
+  double psnr = 0.0;  // dB, mean over the views
+  double ssim = 0.0;
+};
+
+struct EvaluationPoint {
+  int iteration = 0;
+  int num_gaussians = 0;
+  ImageQuality quality;
+};
+
+struct TrainRunResult {
+  splat::Gaussians gaussians;
+  std::vector<EvaluationPoint> history;  // held-out quality along the run
+  int train_views = 0;
+  int test_views = 0;
+  int width = 0;
+  int height = 0;
+  int initial_gaussians = 0;
+  float scene_extent = 0.0f;
+  double train_s = 0.0;  // training steps only (no loading, no evaluation)
+  double final_loss = 0.0;
+  TimingStats timing;
+  // The first `renders` held-out views: render (clamped, 8-bit) and ground truth.
+  std::vector<std::pair<ImageRgb8, ImageRgb8>> renders;
+  std::vector<int> render_indices;
+};
+
+TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
+                           ProgressReporter* progress);
+
+// Box-downscales by an integer factor; the camera moves with it (pixel centres at integer
+// coordinates: c' = (c + ½)/f − ½, f' = f/factor).
+ImageRgb8 DownscaleRgb(const ImageRgb8& image, int factor);
+PinholeCamera DownscaleCamera(const PinholeCamera& camera, int factor);
+
+// 3DGS's cameras_extent: 1.1 × the largest distance of a camera centre from their centroid.
+float SceneExtent(const std::vector<PosedImage>& images);
+
+// Mean PSNR / SSIM of the renders (clamped to [0, 1] and quantized to 8 bits, as 3DGS
+// evaluates saved images) against the images.
+ImageQuality EvaluateViews(splat::Renderer& renderer, const splat::Gaussians& gaussians,
+                           const std::vector<PosedImage>& images);
+
+// The render of `view` clamped to [0, 1], as an 8-bit image.
+ImageRgb8 RenderToImage(splat::Renderer& renderer, const splat::Gaussians& gaussians,
+                        const splat::View& view);
+
+}  // namespace mgso::system
