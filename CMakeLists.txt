@@ -50,6 +50,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nanoflann REQUIRED)
+# CGAL (header-only; 2D Delaunay triangulation in densify) adds -frounding-math to its users.
+find_package(CGAL 5 REQUIRED)
 # libzip (optional: DSO folders with images.zip). Its CMake package needs the zip tools,
 # so use pkg-config.
 find_package(PkgConfig QUIET)
