@@ -27,11 +27,8 @@ int RunMain(int argc, char** argv) {
       ->capture_default_str();
 
   const std::vector<Command> commands = {
-      RegisterCalibCommand(app),
-      RegisterInfoCommand(app),
-      RegisterSynthCommand(app),
-      RegisterOdometryCommand(app),
-      RegisterTrainCommand(app),
+      RegisterCalibCommand(app),    RegisterInfoCommand(app),  RegisterSynthCommand(app),
+      RegisterOdometryCommand(app), RegisterTrainCommand(app),
   };
 
   try {

@@ -21,10 +21,10 @@ struct RasterOptions {
 struct RenderOutput {
   int width = 0;
   int height = 0;
-  std::vector<float> color;               // [H·W·3] Σ α_i T_i c_i + T_final·background
-  std::vector<float> depth;               // [H·W]   Σ α_i T_i z_i (divide by alpha for the mean)
-  std::vector<float> alpha;               // [H·W]   1 − T_final
-  std::vector<float> final_transmittance; // [H·W]   T_final
+  std::vector<float> color;  // [H·W·3] Σ α_i T_i c_i + T_final·background
+  std::vector<float> depth;  // [H·W]   Σ α_i T_i z_i (divide by alpha for the mean)
+  std::vector<float> alpha;  // [H·W]   1 − T_final
+  std::vector<float> final_transmittance;      // [H·W]   T_final
   std::vector<std::int32_t> num_contributors;  // [H·W] last contributing list position + 1
 };
 

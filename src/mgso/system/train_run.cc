@@ -28,7 +28,7 @@ struct PosedImages {
 };
 
 PosedImages LoadPosedImages(io::Dataset& dataset, const TrainConfig& config,
-                            const Undistorter& undistorter, ProgressReporter* progress) {
+                            const Undistorter& undistorter) {
   PosedImages images;
   const int size = dataset.size().value_or(0);
   const int end = config.last_frame < 0 ? size : std::min(size, config.last_frame);
@@ -54,7 +54,6 @@ PosedImages LoadPosedImages(io::Dataset& dataset, const TrainConfig& config,
       images.train.push_back(std::move(image));
       images.train_dataset_index.push_back(i);
     }
-    if (progress != nullptr) progress->Update(i - config.first_frame + 1, "loading");
   }
   if (unposed > 0) spdlog::warn("train: {} frames without a ground-truth pose skipped", unposed);
   if (images.train.empty()) {
@@ -305,7 +304,7 @@ TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
   const Undistorter undistorter(
       info.calibration.input, info.calibration.output, {},
       info.calibration_source.empty() ? info.path.string() : info.calibration_source);
-  const PosedImages images = LoadPosedImages(dataset, config, undistorter, nullptr);
+  const PosedImages images = LoadPosedImages(dataset, config, undistorter);
   const float extent = SceneExtent(images.train);
   spdlog::info("train: {} training and {} held-out views at {}x{}, scene extent {:.3f}",
                images.train.size(), images.test.size(), images.train[0].view.camera.width,
