@@ -50,16 +50,22 @@ void BM_FramePyramid(benchmark::State& state) {
 }
 BENCHMARK(BM_FramePyramid)->Unit(benchmark::kMicrosecond);
 
+// DSO's selection on the reference keyframe, at the rendered (true) depth.
+std::vector<ReferencePoint> SelectedPointsWithTrueDepth(const Fixture& room, int target) {
+  PixelSelector selector;
+  std::vector<ReferencePoint> points;
+  for (const SelectedPixel& p : selector.Select(room.reference->pyramid, target)) {
+    const float z = room.depth0(p.x, p.y);
+    if (z > 0) points.push_back({static_cast<float>(p.x), static_cast<float>(p.y), 1.0f / z, 1.0f});
+  }
+  return points;
+}
+
 // One trackNewestCoarse call (all levels, from "no motion") against a keyframe with 2000
 // selected points at their true depth; the reference's depth map is built outside the loop.
 void BM_CoarseTrack(benchmark::State& state) {
   const Fixture& room = Room();
-  PixelSelector selector;
-  std::vector<ReferencePoint> points;
-  for (const SelectedPixel& p : selector.Select(room.reference->pyramid, 2000)) {
-    const float z = room.depth0(p.x, p.y);
-    if (z > 0) points.push_back({static_cast<float>(p.x), static_cast<float>(p.y), 1.0f / z, 1.0f});
-  }
+  const std::vector<ReferencePoint> points = SelectedPointsWithTrueDepth(room, 2000);
   CoarseTracker tracker(CoarseTrackerOptions{}, PhotometricMode::kFree);
   tracker.SetReference(room.reference, {}, points);
   CoarseTrackAttempt attempt;
@@ -80,12 +86,7 @@ BENCHMARK(BM_CoarseTrack)->Unit(benchmark::kMicrosecond);
 // Setting a new tracking reference (splat, pyramid, dilation) from 2000 points.
 void BM_SetTrackingReference(benchmark::State& state) {
   const Fixture& room = Room();
-  PixelSelector selector;
-  std::vector<ReferencePoint> points;
-  for (const SelectedPixel& p : selector.Select(room.reference->pyramid, 2000)) {
-    const float z = room.depth0(p.x, p.y);
-    if (z > 0) points.push_back({static_cast<float>(p.x), static_cast<float>(p.y), 1.0f / z, 1.0f});
-  }
+  const std::vector<ReferencePoint> points = SelectedPointsWithTrueDepth(room, 2000);
   CoarseTracker tracker(CoarseTrackerOptions{}, PhotometricMode::kFree);
   for (auto _ : state) tracker.SetReference(room.reference, {}, points);
 }

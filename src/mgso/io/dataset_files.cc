@@ -53,6 +53,19 @@ std::vector<TimedPose> ReadGroundTruthFile(const std::filesystem::path& path) {
   return ParseTumTrajectory(text, path.string());
 }
 
+std::vector<TimedPose> ReadOverrideOrTumGroundTruth(const std::string& override_path,
+                                                    const std::filesystem::path& tum_file,
+                                                    std::string* source) {
+  if (!override_path.empty()) {
+    *source = override_path;
+    return ReadGroundTruthFile(override_path);
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(tum_file, ec)) return {};
+  *source = tum_file.string();
+  return ReadTumTrajectory(tum_file);
+}
+
 bool IsImageFileName(const std::filesystem::path& path) {
   static constexpr std::array<std::string_view, 10> kExtensions = {
       ".png", ".jpg", ".jpeg", ".bmp", ".pgm", ".ppm", ".pnm", ".tif", ".tiff", ".webp"};

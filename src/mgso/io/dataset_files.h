@@ -33,6 +33,13 @@ std::optional<CalibrationFile> FindCalibrationFile(const std::filesystem::path& 
 // truth given on purpose should have poses).
 std::vector<TimedPose> ReadGroundTruthFile(const std::filesystem::path& path);
 
+// The ground truth of a folder dataset: the --ground-truth override (ReadGroundTruthFile)
+// when given, else `tum_file` (TUM format) when it exists, else none. *source names the file
+// used (unchanged when none).
+std::vector<TimedPose> ReadOverrideOrTumGroundTruth(const std::string& override_path,
+                                                    const std::filesystem::path& tum_file,
+                                                    std::string* source);
+
 // Extensions (lower case, with the dot) OpenCV's imgcodecs reads.
 bool IsImageFileName(const std::filesystem::path& path);
 // The image files directly in `folder`, sorted by file name (as DSO sorts them).

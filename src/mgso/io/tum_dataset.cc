@@ -143,14 +143,8 @@ std::unique_ptr<Dataset> OpenTumDataset(const std::filesystem::path& folder,
   timestamps.reserve(images.size());
   for (const ListedImage& image : images) timestamps.push_back(image.timestamp);
 
-  std::vector<TimedPose> ground_truth;
-  if (!options.ground_truth.empty()) {
-    ground_truth = ReadGroundTruthFile(options.ground_truth);
-    info.ground_truth_source = options.ground_truth;
-  } else if (std::filesystem::is_regular_file(folder / "groundtruth.txt", ec)) {
-    ground_truth = ReadTumTrajectory(folder / "groundtruth.txt");
-    info.ground_truth_source = (folder / "groundtruth.txt").string();
-  }
+  std::vector<TimedPose> ground_truth = ReadOverrideOrTumGroundTruth(
+      options.ground_truth, folder / "groundtruth.txt", &info.ground_truth_source);
   const std::vector<std::optional<SE3d>> poses =
       AssociatePoses(ground_truth, timestamps, options.gt_tolerance_s, PoseAssociation::kNearest);
 

@@ -35,10 +35,10 @@ TrainStepStats Trainer::Step(const View& view, const float* target, const float*
   const RenderOutput& output = renderer_.Render(gaussians_, view);
   timing_.Add("render", watch.LapMs());
 
-  color_gradient_.resize(static_cast<std::size_t>(width) * height * 3);
+  pixel_gradients_.color.resize(static_cast<std::size_t>(width) * height * 3);
   TrainStepStats stats;
-  stats.loss =
-      loss_.Evaluate(output.color.data(), target, width, height, 3, color_gradient_.data(), mask);
+  stats.loss = loss_.Evaluate(output.color.data(), target, width, height, 3,
+                              pixel_gradients_.color.data(), mask);
   timing_.Add("loss", watch.LapMs());
 
   if (gradients_.size() != gaussians_.size() || gradients_.sh_degree != gaussians_.sh_degree) {
@@ -46,9 +46,7 @@ TrainStepStats Trainer::Step(const View& view, const float* target, const float*
   } else {
     gradients_.SetZero();
   }
-  pixel_gradients_.color.swap(color_gradient_);
   renderer_.Backward(gaussians_, view, pixel_gradients_, &gradients_);
-  pixel_gradients_.color.swap(color_gradient_);
   timing_.Add("backward", watch.LapMs());
 
   densifier_.AccumulateStats(renderer_.projected_gradients(), renderer_.projected().radius, width,

@@ -70,8 +70,7 @@ class Trainer {
   ImageLoss loss_;
   Adam adam_;
   Densifier densifier_;
-  std::vector<float> color_gradient_;  // [H·W·3]
-  PixelGradients pixel_gradients_;
+  PixelGradients pixel_gradients_;  // ∂L/∂colour [H·W·3] of the step; no depth/alpha terms
   TimingStats timing_;
   int iteration_ = 0;
 };

@@ -1,5 +1,8 @@
 #include "mgso/util/timer.h"
 
+#include <chrono>
+#include <thread>
+
 #include <gtest/gtest.h>
 
 namespace mgso {
@@ -19,20 +22,19 @@ TEST(TimingStats, AccumulatesCountTotalAndMax) {
   EXPECT_NE(stats.Summary().find("ba: n=1"), std::string::npos);
 }
 
-TEST(Stopwatch, LapsAddUpToTheElapsedTime) {
-  Stopwatch total;
+TEST(Stopwatch, LapsCoverTheirIntervalsAndNoMore) {
+  Stopwatch total;  // started first: it spans every lap
   Stopwatch laps;
   double sum = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    volatile double sink = 0.0;
-    for (int k = 0; k < 100000; ++k) sink = sink + k;
+  for (int ms : {3, 1, 2}) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
     const double lap = laps.LapMs();
-    EXPECT_GE(lap, 0.0);
+    EXPECT_GE(lap, ms);  // a lap holds at least what happened in it
     sum += lap;
   }
-  // Every instant between the laps belongs to exactly one lap.
+  // Laps do not overlap: together they fit in the time since before the first.
   EXPECT_LE(sum, total.ElapsedMs());
-  EXPECT_GE(sum + laps.ElapsedMs(), 0.0);
+  EXPECT_GE(sum, 6.0);
 }
 
 TEST(ScopedTimer, AddsOneEntryPerScope) {
