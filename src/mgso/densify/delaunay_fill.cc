@@ -1,6 +1,7 @@
 #include "mgso/densify/delaunay_fill.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -37,6 +38,9 @@ void DelaunayFillOptions::Validate() const {
           "must be positive");
   Require(std::isfinite(max_depth_ratio) && max_depth_ratio >= 1.0,
           "points.delaunay.max_depth_ratio", "must be at least 1");
+  Require(std::isfinite(border_anchor_spacing_px) &&
+              (border_anchor_spacing_px == 0.0 || border_anchor_spacing_px >= 4.0),
+          "points.delaunay.border_anchor_spacing_px", "must be 0 (off) or at least 4 pixels");
   Require(backend == "opencv" || backend == "cgal", "points.delaunay.backend",
           "must be \"opencv\" or \"cgal\", not \"" + backend + "\"");
   Require(interpolation == "mean" || interpolation == "barycentric",
@@ -247,11 +251,73 @@ float Confidence(const TriangleCheck& check, const DelaunayFillOptions& options)
   return static_cast<float>(std::clamp(size * slope, 0.0, 1.0));
 }
 
+// Squared |∇I| thresholds per 32×32 block: max_gradient, plus (block_relative_gradient) the
+// block's median |∇I| (histogram of int |∇I| clipped at 48, as DSO's selector), averaged
+// over the 3×3 neighbouring blocks.
+class GradientThresholds {
+ public:
+  static constexpr int kBlock = 32;
+  static constexpr int kBins = 49;
+
+  GradientThresholds(const ImageGradF& image, const DelaunayFillOptions& options)
+      : cols_((image.width() + kBlock - 1) / kBlock),
+        rows_((image.height() + kBlock - 1) / kBlock) {
+    std::vector<double> median(static_cast<std::size_t>(cols_ * rows_), 0.0);
+    if (options.block_relative_gradient) {
+      for (int by = 0; by < rows_; ++by) {
+        for (int bx = 0; bx < cols_; ++bx) median[Index(bx, by)] = BlockMedian(image, bx, by);
+      }
+    }
+    squared_.assign(median.size(), 0.0f);
+    for (int by = 0; by < rows_; ++by) {
+      for (int bx = 0; bx < cols_; ++bx) {
+        double sum = 0.0;
+        int n = 0;
+        for (int y = std::max(0, by - 1); y <= std::min(rows_ - 1, by + 1); ++y) {
+          for (int x = std::max(0, bx - 1); x <= std::min(cols_ - 1, bx + 1); ++x) {
+            sum += median[Index(x, y)];
+            ++n;
+          }
+        }
+        const double t = sum / n + options.max_gradient;
+        squared_[Index(bx, by)] = static_cast<float>(t * t);
+      }
+    }
+  }
+
+  float Squared(int x, int y) const { return squared_[Index(x / kBlock, y / kBlock)]; }
+
+ private:
+  std::size_t Index(int bx, int by) const { return static_cast<std::size_t>(by * cols_ + bx); }
+
+  static double BlockMedian(const ImageGradF& image, int bx, int by) {
+    std::array<int, kBins> histogram{};
+    int n = 0;
+    for (int y = by * kBlock; y < std::min(image.height(), (by + 1) * kBlock); ++y) {
+      for (int x = bx * kBlock; x < std::min(image.width(), (bx + 1) * kBlock); ++x) {
+        const float g = std::hypot(image(x, y, 1), image(x, y, 2));
+        ++histogram[static_cast<std::size_t>(std::min(kBins - 1, static_cast<int>(g)))];
+        ++n;
+      }
+    }
+    int count = 0;
+    for (int b = 0; b < kBins; ++b) {
+      count += histogram[static_cast<std::size_t>(b)];
+      if (2 * count >= n) return b + 0.5;
+    }
+    return kBins - 0.5;
+  }
+
+  int cols_;
+  int rows_;
+  std::vector<float> squared_;  // [rows, cols]
+};
+
 struct FillContext {
   const ImageGradF& image;
   const DelaunayFillOptions& options;
   bool barycentric;
-  float max_squared_gradient;
+  const GradientThresholds& thresholds;
   FillGrid& grid;
   DelaunayFillStats& stats;
   std::vector<InterpolatedPoint>& out;
@@ -287,7 +353,7 @@ void RasterizeTriangle(const DepthPixel& a, const DepthPixel& b, const DepthPixe
       taken = 1;
       const float gx = ctx.image(x, y, 1);
       const float gy = ctx.image(x, y, 2);
-      if (gx * gx + gy * gy >= ctx.max_squared_gradient) {
+      if (gx * gx + gy * gy >= ctx.thresholds.Squared(x, y)) {
         ++ctx.stats.skipped_gradient;
         continue;
       }
@@ -315,7 +381,109 @@ std::vector<Triangle> DelaunayTriangles(const std::vector<DepthPixel>& points,
   return triangles;
 }
 
-std::vector<InterpolatedPoint> DelaunayFill(const std::vector<DepthPixel>& points,
+// Whether the valid points include three that are not collinear (else there is no
+// triangulation to extend).
+bool SpansAnArea(const std::vector<DepthPixel>& points) {
+  const DepthPixel* first = nullptr;
+  const DepthPixel* far = nullptr;
+  float far_distance = 0.0f;
+  for (const DepthPixel& p : points) {
+    if (!IsValid(p)) continue;
+    if (first == nullptr) first = &p;
+    const float d = Distance(*first, p);
+    if (d > far_distance) {
+      far_distance = d;
+      far = &p;
+    }
+  }
+  if (far == nullptr || far_distance < 1.0f) return false;
+  for (const DepthPixel& p : points) {
+    if (IsValid(p) && std::abs(Orientation(*first, *far, p)) > 1e-3 * double{far_distance}) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// The inverse depth at (u, v) of the plane through the nearest points: a plane's inverse
+// depth is affine in pixel coordinates, ρ = a·u + b·v + c, fitted by least squares to the
+// kAnchorNeighbours nearest valid points within max_distance. Falls back to the nearest
+// point's ρ when the fit is degenerate or leaves the neighbours' range by more than 25 %;
+// 0 when no point is near enough.
+constexpr int kAnchorNeighbours = 12;
+
+float ExtrapolatedInverseDepth(const std::vector<DepthPixel>& points, float u, float v,
+                               double max_distance) {
+  std::vector<std::pair<float, int>> near;
+  const DepthPixel at{u, v, 0.0f};
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    if (!IsValid(points[i])) continue;
+    const float d = Distance(at, points[i]);
+    if (double{d} <= max_distance) near.emplace_back(d, i);
+  }
+  if (near.empty()) return 0.0f;
+  const std::size_t k = std::min<std::size_t>(near.size(), kAnchorNeighbours);
+  std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
+  const float nearest = points[near[0].second].idepth;
+  if (k < 3) return nearest;
+  // Normal equations of ρ ≈ a·du + b·dv + c, coordinates relative to (u, v) (conditioning).
+  double m[3][3] = {}, r[3] = {};
+  double lo = nearest, hi = nearest;
+  for (std::size_t j = 0; j < k; ++j) {
+    const DepthPixel& p = points[near[j].second];
+    const double x[3] = {double{p.u} - double{u}, double{p.v} - double{v}, 1.0};
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) m[a][b] += x[a] * x[b];
+      r[a] += x[a] * double{p.idepth};
+    }
+    lo = std::min(lo, double{p.idepth});
+    hi = std::max(hi, double{p.idepth});
+  }
+  // Cramer's rule for c, the fitted ρ at (u, v).
+  auto det3 = [](const double a[3][3]) {
+    return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+           a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+           a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  };
+  const double det = det3(m);
+  if (!(std::abs(det) > 1e-9 * std::pow(m[0][0] + m[1][1] + 1.0, 3.0) / 1e3)) return nearest;
+  double mc[3][3];
+  for (int a = 0; a < 3; ++a) {
+    mc[a][0] = m[a][0];
+    mc[a][1] = m[a][1];
+    mc[a][2] = r[a];
+  }
+  const double rho = det3(mc) / det;
+  if (!std::isfinite(rho) || rho < lo / 1.25 || rho > hi * 1.25) return nearest;
+  return static_cast<float>(rho);
+}
+
+std::vector<DepthPixel> WithBorderAnchors(const std::vector<DepthPixel>& points, int width,
+                                          int height, const DelaunayFillOptions& options) {
+  options.Validate();
+  std::vector<DepthPixel> out = points;
+  const double spacing = options.border_anchor_spacing_px;
+  if (spacing <= 0.0 || width < 2 || height < 2 || !SpansAnArea(points)) return out;
+  std::vector<DepthPixel> border;
+  auto along = [&](int length, auto&& make) {
+    const int n = std::max(1, static_cast<int>(std::ceil((length - 1) / spacing)));
+    for (int k = 0; k < n; ++k) make(static_cast<float>(std::lround(k * (length - 1.0) / n)));
+  };
+  const float right = static_cast<float>(width - 1);
+  const float bottom = static_cast<float>(height - 1);
+  // Clockwise from the top-left corner, each corner once.
+  along(width, [&](float x) { border.push_back({x, 0.0f, 0.0f}); });
+  along(height, [&](float y) { border.push_back({right, y, 0.0f}); });
+  along(width, [&](float x) { border.push_back({right - x, bottom, 0.0f}); });
+  along(height, [&](float y) { border.push_back({0.0f, bottom - y, 0.0f}); });
+  for (DepthPixel anchor : border) {
+    anchor.idepth = ExtrapolatedInverseDepth(points, anchor.u, anchor.v, options.max_edge_px);
+    if (anchor.idepth > 0.0f) out.push_back(anchor);
+  }
+  return out;
+}
+
+std::vector<InterpolatedPoint> DelaunayFill(const std::vector<DepthPixel>& input,
                                             const ImageGradF& level0,
                                             const DelaunayFillOptions& options,
                                             DelaunayFillStats* stats) {
@@ -324,19 +492,21 @@ std::vector<InterpolatedPoint> DelaunayFill(const std::vector<DepthPixel>& point
   DelaunayFillStats local_stats;
   DelaunayFillStats& s = stats != nullptr ? *stats : local_stats;
   s = {};
+  const std::vector<DepthPixel> points =
+      WithBorderAnchors(input, level0.width(), level0.height(), options);
+  const int num_input = static_cast<int>(input.size());
   const std::vector<Triangle> triangles = DelaunayTriangles(points, options.Backend());
   s.triangles = static_cast<int>(triangles.size());
 
   FillGrid grid(level0.width(), level0.height(), options.grid_spacing_px);
-  for (const DepthPixel& p : points) {
+  for (const DepthPixel& p : input) {
     if (IsValid(p)) grid.MarkOccupied(p.u, p.v);
   }
   std::vector<InterpolatedPoint> out;
   out.reserve(static_cast<std::size_t>(grid.cols()) * grid.rows() / 2);
-  const float max_gradient = static_cast<float>(options.max_gradient);
-  FillContext ctx{
-      level0, options, options.interpolation == "barycentric", max_gradient * max_gradient, grid,
-      s,      out};
+  const GradientThresholds thresholds(level0, options);
+  FillContext ctx{level0, options, options.interpolation == "barycentric", thresholds, grid,
+                  s,      out};
   for (int t = 0; t < static_cast<int>(triangles.size()); ++t) {
     const DepthPixel& a = points[triangles[t][0]];
     const DepthPixel& b = points[triangles[t][1]];
@@ -347,7 +517,9 @@ std::vector<InterpolatedPoint> DelaunayFill(const std::vector<DepthPixel>& point
     } else if (check.depth_jump) {
       ++s.rejected_depth_ratio;
     } else {
-      RasterizeTriangle(a, b, c, t, Confidence(check, options), ctx);
+      const bool anchored =
+          std::max({triangles[t][0], triangles[t][1], triangles[t][2]}) >= num_input;
+      RasterizeTriangle(a, b, c, t, Confidence(check, options) * (anchored ? 0.5f : 1.0f), ctx);
     }
   }
   return out;

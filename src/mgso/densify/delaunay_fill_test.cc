@@ -127,6 +127,10 @@ TEST_F(DelaunayFillSynth, MedianDepthErrorOnPlanesWithinTwoPercent) {
         DelaunayFillOptions options;
         options.interpolation = interpolation;
         options.backend = backend;
+        if (interpolation == "mean") {  // the paper's small triangles
+          options.max_edge_px = 80.0;
+          options.max_depth_ratio = 1.25;
+        }
         const auto fill = DelaunayFill(c.points, c.view.frame->pyramid.images[0], options);
         int count = 0;
         const double error = MedianPlanarDepthError(fill, c.view.depth, &count);
@@ -145,11 +149,15 @@ TEST_F(DelaunayFillSynth, MedianDepthErrorOnPlanesWithinTwoPercent) {
 TEST_F(DelaunayFillSynth, NoPointOnHighGradientPixel) {
   for (const std::string scene : {"room", "office"}) {
     const SceneCase& c = Case(scene);
-    const DelaunayFillOptions options;
+    DelaunayFillOptions options;
+    options.block_relative_gradient = false;  // the absolute bound, checkable per pixel
     const ImageGradF& image = c.view.frame->pyramid.images[0];
     DelaunayFillStats stats;
     const auto fill = DelaunayFill(c.points, image, options, &stats);
     ASSERT_FALSE(fill.empty()) << scene;
+    // Relative to the blocks' median gradient, the bound can only rise.
+    options.block_relative_gradient = true;
+    EXPECT_GT(DelaunayFill(c.points, image, options).size(), fill.size()) << scene;
     for (const auto& p : fill) {
       const int x = static_cast<int>(p.u);
       const int y = static_cast<int>(p.v);
@@ -177,9 +185,18 @@ TEST_F(DelaunayFillSynth, CoverageRises) {
   for (const std::string scene : {"office", "room"}) {
     const SceneCase& c = Case(scene);
     const double before = CellCoverage(c.points, {});
+    const double with_defaults =
+        CellCoverage(c.points, DelaunayFill(c.points, c.view.frame->pyramid.images[0], {}));
+    std::printf("  %-6s defaults: 16x16-cell coverage %.1f %% (inputs) -> %.1f %%\n", scene.c_str(),
+                100 * before, 100 * with_defaults);
+    EXPECT_GT(with_defaults, 0.9) << scene;
     for (const Variant variant :
          {Variant{7, 80}, Variant{10, 80}, Variant{1e9, 80}, Variant{7, 160}, Variant{7, 1e9}}) {
-      DelaunayFillOptions options;
+      DelaunayFillOptions options;  // the paper's rule, without this module's extensions
+      options.interpolation = "mean";
+      options.max_depth_ratio = 1.25;
+      options.border_anchor_spacing_px = 0.0;
+      options.block_relative_gradient = false;
       options.max_gradient = variant.max_gradient;
       options.max_edge_px = variant.max_edge_px;
       const auto fill = DelaunayFill(c.points, c.view.frame->pyramid.images[0], options);
@@ -223,6 +240,7 @@ TEST(DelaunayFillDiscontinuity, RejectsTrianglesAcrossDepthJump) {
   }
   const ImageGradF image = FlatImage();
   DelaunayFillOptions options;
+  options.border_anchor_spacing_px = 0.0;  // anchors extrapolate across the jump
   DelaunayFillStats stats;
   const auto fill = DelaunayFill(points, image, options, &stats);
   EXPECT_GT(stats.rejected_depth_ratio, 10);
@@ -238,14 +256,20 @@ TEST(DelaunayFillDiscontinuity, RejectsTrianglesAcrossDepthJump) {
 }
 
 TEST(DelaunayFillGeometry, LongEdgesRejectedAndOccupiedGridSkipped) {
-  // One big triangle (edges > 80 px) and one small one.
+  // One big triangle (edges > 80 px) and one small one, without border anchors.
+  DelaunayFillOptions options;
+  options.max_edge_px = 80.0;
+  options.border_anchor_spacing_px = 0.0;
   const std::vector<DepthPixel> big = {{0, 0, 1}, {300, 0, 1}, {0, 300, 1}};
   DelaunayFillStats stats;
-  EXPECT_TRUE(DelaunayFill(big, FlatImage(), {}, &stats).empty());
+  EXPECT_TRUE(DelaunayFill(big, FlatImage(), options, &stats).empty());
   EXPECT_EQ(stats.rejected_long_edge, 1);
+  options.max_edge_px = 500.0;
+  EXPECT_FALSE(DelaunayFill(big, FlatImage(), options, &stats).empty());
+  options.max_edge_px = 80.0;
 
   const std::vector<DepthPixel> small = {{100, 100, 1}, {140, 100, 1}, {100, 140, 1}};
-  const auto fill = DelaunayFill(small, FlatImage(), {}, &stats);
+  const auto fill = DelaunayFill(small, FlatImage(), options, &stats);
   // Grid points at multiples of 4 in the closed triangle, minus the 3 cells of the vertices.
   const int inside = 11 * 12 / 2;
   EXPECT_EQ(static_cast<int>(fill.size()), inside - 3);
@@ -263,6 +287,7 @@ TEST(DelaunayFillInterpolation, BarycentricExactOnPlaneMeanIsNot) {
   for (float y : {100.0f, 150.0f})
     for (float x : {100.0f, 150.0f}) points.push_back({x, y, plane(x, y)});
   DelaunayFillOptions options;
+  options.border_anchor_spacing_px = 0.0;  // anchors far off the plane's patch fall back
   options.interpolation = "barycentric";
   for (const auto& p : DelaunayFill(points, FlatImage(), options)) {
     EXPECT_NEAR(p.idepth, plane(p.u, p.v), 1e-6f);
@@ -399,6 +424,42 @@ TEST(DelaunayFillOptionsTest, ValidateNamesTheBadOption) {
   DelaunayFillOptions bad;
   bad.backend = "qhull";
   EXPECT_THROW(DelaunayFill({}, FlatImage(), bad), InputError);
+}
+
+}  // namespace
+}  // namespace mgso::densify
+
+namespace mgso::densify {
+namespace {
+
+// Border anchors extrapolate the plane of their nearest points (exact for points on a plane
+// whose inverse depth stays within the neighbours' range there), keep the input first, and
+// are left out where no triangulation exists.
+TEST(DelaunayFillBorderAnchors, ExtrapolateThePlaneAndNeedAnArea) {
+  const auto plane = [](float u, float v) { return 1.0f + 0.0002f * u - 0.0001f * v; };
+  std::vector<DepthPixel> points;
+  for (float y = 20; y < kHeight; y += 40)
+    for (float x = 20; x < kWidth; x += 40) points.push_back({x, y, plane(x, y)});
+  DelaunayFillOptions options;
+  const auto anchored = WithBorderAnchors(points, kWidth, kHeight, options);
+  ASSERT_GT(anchored.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) EXPECT_EQ(anchored[i].u, points[i].u);
+  // Spacing 40 px around a 640×480 border: 16 + 12 + 16 + 12 anchors.
+  EXPECT_EQ(anchored.size() - points.size(), 56u);
+  for (std::size_t i = points.size(); i < anchored.size(); ++i) {
+    const DepthPixel& a = anchored[i];
+    EXPECT_TRUE(a.u == 0 || a.v == 0 || a.u == kWidth - 1 || a.v == kHeight - 1);
+    EXPECT_NEAR(a.idepth, plane(a.u, a.v), 1e-4f) << a.u << "," << a.v;
+  }
+  options.border_anchor_spacing_px = 0.0;
+  EXPECT_EQ(WithBorderAnchors(points, kWidth, kHeight, options).size(), points.size());
+  options.border_anchor_spacing_px = 40.0;
+  const std::vector<DepthPixel> collinear = {{10, 10, 1}, {20, 20, 1}, {30, 30, 1}};
+  EXPECT_EQ(WithBorderAnchors(collinear, kWidth, kHeight, options).size(), 3u);
+  // Too far from every point (beyond max_edge_px): no anchor.
+  const std::vector<DepthPixel> centre = {{320, 240, 1}, {330, 240, 1}, {320, 250, 1}};
+  options.max_edge_px = 100.0;
+  EXPECT_EQ(WithBorderAnchors(centre, kWidth, kHeight, options).size(), 3u);
 }
 
 }  // namespace

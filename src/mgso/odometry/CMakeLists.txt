@@ -3,7 +3,7 @@ mgso_add_library(NAME odometry
   SRCS affine_brightness.cc coarse_tracker.cc frame.cc frame_preparer.cc initializer.cc
        keyframe_policy.cc motion_hypotheses.cc pixel_selector.cc reference_depth.cc window.cc
        window_optimizer.cc window_residual.cc window_system.cc distance_map.cc immature_point.cc
-       frame_tracker.cc local_mapper.cc odometry.cc odometry_options.cc
+       frame_tracker.cc local_mapper.cc odometry.cc odometry_events.cc odometry_options.cc
   DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::io nanoflann::nanoflann)
 
 mgso_add_test(NAME odometry

@@ -9,12 +9,6 @@
 namespace mgso::odometry {
 namespace {
 
-std::array<float, 3> ColourAt(const ImageRgb8& rgb, float u, float v) {
-  const int x = std::clamp(static_cast<int>(u + 0.5f), 0, rgb.width() - 1);
-  const int y = std::clamp(static_cast<int>(v + 0.5f), 0, rgb.height() - 1);
-  return {rgb(x, y, 0) / 255.0f, rgb(x, y, 1) / 255.0f, rgb(x, y, 2) / 255.0f};
-}
-
 const OdometryOptions& Validated(const OdometryOptions& options) {
   options.Validate();
   return options;
@@ -22,12 +16,14 @@ const OdometryOptions& Validated(const OdometryOptions& options) {
 
 }  // namespace
 
-LocalMapper::LocalMapper(const OdometryOptions& options, PhotometricMode mode)
+LocalMapper::LocalMapper(const OdometryOptions& options, PhotometricMode mode,
+                         std::unique_ptr<KeyframePointExtension> extension)
     : options_(Validated(options)),
       mode_(mode),
       optimizer_(options.window, mode),
       selector_(options.selection),
-      min_activation_distance_(options.initial_activation_distance) {}
+      min_activation_distance_(options.initial_activation_distance),
+      extension_(std::move(extension)) {}
 
 LocalMapper::~LocalMapper() = default;
 
@@ -57,7 +53,7 @@ int LocalMapper::active_points() const {
   return n;
 }
 
-MapperOutput LocalMapper::Process(const MapperInput& input) {
+MapperOutput LocalMapper::Process(const MapperInput& input, bool with_extension) {
   MapperOutput out;
   if (input.initialization != nullptr) {
     StartSegment(input, &out);
@@ -73,7 +69,7 @@ MapperOutput LocalMapper::Process(const MapperInput& input) {
     MakeKeyframe(input, cam_from_world, &out);
   } else {
     ScopedTimer timer(timing_, "non_keyframe");
-    TraceCandidates(*input.frame, cam_from_world, input.brightness);
+    TraceCandidates(*input.frame, cam_from_world, input.brightness, with_extension);
   }
   return out;
 }
@@ -105,17 +101,14 @@ void LocalMapper::StartSegment(const MapperInput& input, MapperOutput* out) {
   window_.push_back(std::move(slot));
   prior_ = MarginalizationPrior();
   prior_.AddFrame();
+  if (extension_ != nullptr) extension_->OnKeyframe(WindowKeyframes(), {});
   EmitKeyframe(*window_.front(), &out->events);
   // The frame that completed the initialization, at the initializer's pose.
   MakeKeyframe(input, init.result.frame_from_first, out);
 }
 
 void LocalMapper::EndSegment(std::vector<OdometryEvent>* events) {
-  for (const auto& slot : window_) {
-    const Keyframe& kf = *slot->keyframe;
-    keyframes_[kf.id].world_from_cam = kf.world_from_cam();
-    events->push_back(KeyframeFinalEvent{kf.id, segment_, kf.world_from_cam(), PointsOf(kf)});
-  }
+  for (int s = 0; s < static_cast<int>(window_.size()); ++s) EmitFinal(s, events);
   window_.clear();
   prior_ = MarginalizationPrior();
 }
@@ -123,7 +116,7 @@ void LocalMapper::EndSegment(std::vector<OdometryEvent>* events) {
 bool LocalMapper::MakeKeyframe(const MapperInput& input, const SE3d& cam_from_world,
                                MapperOutput* out) {
   const std::shared_ptr<const PreparedFrame>& frame = input.frame;
-  TraceCandidates(*frame, cam_from_world, input.brightness);
+  TraceCandidates(*frame, cam_from_world, input.brightness, /*with_extension=*/true);
   FlagKeyframesForMarginalization();
 
   auto slot = std::make_unique<Slot>();
@@ -164,6 +157,10 @@ bool LocalMapper::MakeKeyframe(const MapperInput& input, const SE3d& cam_from_wo
   out->reference = MakeTrackingReference();
   FlagAndRemovePoints();
   SelectNewCandidates();
+  if (extension_ != nullptr) {
+    ScopedTimer timer(timing_, "points_keyframe");
+    extension_->OnKeyframe(WindowKeyframes(), window_.back()->candidates);
+  }
   for (const auto& s : window_) {
     keyframes_[s->keyframe->id].world_from_cam = s->keyframe->world_from_cam();
   }
@@ -199,17 +196,23 @@ TrackingReference LocalMapper::MakeTrackingReference() const {
 }
 
 void LocalMapper::TraceCandidates(const PreparedFrame& frame, const SE3d& cam_from_world,
-                                  const AffineBrightness& brightness) {
-  ScopedTimer timer(timing_, "trace");
-  const PinholeCamera& camera = frame.pyramid.cameras[0];
-  for (const auto& slot : window_) {
-    const Keyframe& host = *slot->keyframe;
-    const SE3d target_from_host = cam_from_world * host.world_from_cam();
-    const Vec2d relative =
-        RelativeBrightness(host.exposure(), frame.exposure, host.brightness(), brightness);
-    const HostToTarget pair = HostToTarget::Make(target_from_host, camera, relative);
-    for (ImmaturePoint& point : slot->candidates)
-      point.TraceOn(frame.pyramid, pair, options_.trace);
+                                  const AffineBrightness& brightness, bool with_extension) {
+  {
+    ScopedTimer timer(timing_, "trace");
+    const PinholeCamera& camera = frame.pyramid.cameras[0];
+    for (const auto& slot : window_) {
+      const Keyframe& host = *slot->keyframe;
+      const SE3d target_from_host = cam_from_world * host.world_from_cam();
+      const Vec2d relative =
+          RelativeBrightness(host.exposure(), frame.exposure, host.brightness(), brightness);
+      const HostToTarget pair = HostToTarget::Make(target_from_host, camera, relative);
+      for (ImmaturePoint& point : slot->candidates)
+        point.TraceOn(frame.pyramid, pair, options_.trace);
+    }
+  }
+  if (extension_ != nullptr && with_extension) {
+    ScopedTimer timer(timing_, "points_trace");
+    extension_->OnFrame(WindowKeyframes(), frame, cam_from_world, brightness);
   }
 }
 
@@ -514,13 +517,24 @@ void LocalMapper::MarginalizeFlaggedKeyframes(std::vector<OdometryEvent>* events
         std::erase_if(p.residuals, [&](const PointResidual& r) { return r.target == kf.id; });
       }
     }
-    keyframes_[kf.id].world_from_cam = kf.world_from_cam();
-    events->push_back(KeyframeFinalEvent{kf.id, segment_, kf.world_from_cam(), PointsOf(kf)});
+    EmitFinal(s, events);
     window_.erase(window_.begin() + s);
   }
 }
 
-std::vector<KeyframePoint> LocalMapper::PointsOf(const Keyframe& keyframe) const {
+void LocalMapper::EmitFinal(int slot, std::vector<OdometryEvent>* events) {
+  const Keyframe& kf = *window_[slot]->keyframe;
+  keyframes_[kf.id].world_from_cam = kf.world_from_cam();
+  if (extension_ != nullptr) {
+    ScopedTimer timer(timing_, "points_finalize");
+    extension_->FinalizeKeyframe(WindowKeyframes(), slot);
+  }
+  events->push_back(
+      KeyframeFinalEvent{kf.id, segment_, kf.world_from_cam(), PointsOf(kf, true), kf.frame_id});
+  if (extension_ != nullptr) extension_->Forget(kf.id);
+}
+
+std::vector<KeyframePoint> LocalMapper::PointsOf(const Keyframe& keyframe, bool final) {
   std::vector<KeyframePoint> points;
   points.reserve(keyframe.points.size() + keyframe.marginalized_points.size());
   auto add = [&](const ActivePoint& p, KeyframePoint::Source source) {
@@ -529,7 +543,8 @@ std::vector<KeyframePoint> LocalMapper::PointsOf(const Keyframe& keyframe) const
     out.v = p.v;
     out.idepth = p.idepth;
     out.idepth_hessian = p.idepth_hessian;
-    out.rgb = ColourAt(keyframe.frame->rgb, p.u, p.v);
+    out.confidence = p.idepth_hessian;
+    out.rgb = PointColour(keyframe.frame->rgb, p.u, p.v);
     out.source = source;
     points.push_back(out);
   };
@@ -537,10 +552,14 @@ std::vector<KeyframePoint> LocalMapper::PointsOf(const Keyframe& keyframe) const
   for (const ActivePoint& p : keyframe.marginalized_points) {
     add(p, KeyframePoint::Source::kMarginalized);
   }
+  if (extension_ != nullptr) {
+    ScopedTimer timer(timing_, final ? "points_final" : "points_update");
+    extension_->AddPoints(keyframe, final, &points);
+  }
   return points;
 }
 
-void LocalMapper::EmitKeyframe(const Slot& slot, std::vector<OdometryEvent>* events) const {
+void LocalMapper::EmitKeyframe(const Slot& slot, std::vector<OdometryEvent>* events) {
   const Keyframe& kf = *slot.keyframe;
   KeyframeEvent event;
   event.keyframe_id = kf.id;
@@ -549,16 +568,16 @@ void LocalMapper::EmitKeyframe(const Slot& slot, std::vector<OdometryEvent>* eve
   event.segment = segment_;
   event.world_from_cam = kf.world_from_cam();
   event.rgb = std::shared_ptr<const ImageRgb8>(kf.frame, &kf.frame->rgb);
-  event.points = PointsOf(kf);
+  event.points = PointsOf(kf, false);
   events->push_back(std::move(event));
 }
 
-void LocalMapper::EmitWindowUpdate(std::vector<OdometryEvent>* events) const {
+void LocalMapper::EmitWindowUpdate(std::vector<OdometryEvent>* events) {
   WindowUpdateEvent event;
   event.segment = segment_;
   for (const auto& slot : window_) {
     const Keyframe& kf = *slot->keyframe;
-    event.keyframes.push_back({kf.id, kf.world_from_cam(), PointsOf(kf)});
+    event.keyframes.push_back({kf.id, kf.world_from_cam(), PointsOf(kf, false)});
   }
   events->push_back(std::move(event));
 }

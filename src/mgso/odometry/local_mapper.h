@@ -14,6 +14,7 @@
 #include "mgso/odometry/coarse_tracker.h"
 #include "mgso/odometry/immature_point.h"
 #include "mgso/odometry/initializer.h"
+#include "mgso/odometry/keyframe_point_extension.h"
 #include "mgso/odometry/odometry_events.h"
 #include "mgso/odometry/odometry_options.h"
 #include "mgso/odometry/pixel_selector.h"
@@ -59,12 +60,17 @@ struct MapperOutput {
 
 class LocalMapper {
  public:
-  LocalMapper(const OdometryOptions& options, PhotometricMode mode);
+  // `extension` (optional) adds points to the keyframes' clouds without entering the pose
+  // estimation (MGSO's densification); the mapper owns it and calls it on its thread.
+  LocalMapper(const OdometryOptions& options, PhotometricMode mode,
+              std::unique_ptr<KeyframePointExtension> extension = nullptr);
   ~LocalMapper();
   LocalMapper(const LocalMapper&) = delete;
   LocalMapper& operator=(const LocalMapper&) = delete;
 
-  MapperOutput Process(const MapperInput& input);
+  // with_extension = false skips the extension's work on a non-keyframe (the worker's
+  // choice when it falls behind: the extension's points never affect the poses).
+  MapperOutput Process(const MapperInput& input, bool with_extension = true);
   // Ends the current segment: final events for the keyframes in the window, then empty.
   void EndSegment(std::vector<OdometryEvent>* events);
 
@@ -91,7 +97,7 @@ class LocalMapper {
   void StartSegment(const MapperInput& input, MapperOutput* out);
   bool MakeKeyframe(const MapperInput& input, const SE3d& cam_from_world, MapperOutput* out);
   void TraceCandidates(const PreparedFrame& frame, const SE3d& cam_from_world,
-                       const AffineBrightness& brightness);
+                       const AffineBrightness& brightness, bool with_extension);
   void FlagKeyframesForMarginalization();
   void AddResidualsToNewestKeyframe();
   void ActivateCandidates();
@@ -100,9 +106,12 @@ class LocalMapper {
   void SelectNewCandidates();
   TrackingReference MakeTrackingReference() const;
   void MarginalizeFlaggedKeyframes(std::vector<OdometryEvent>* events);
-  void EmitKeyframe(const Slot& slot, std::vector<OdometryEvent>* events) const;
-  void EmitWindowUpdate(std::vector<OdometryEvent>* events) const;
-  std::vector<KeyframePoint> PointsOf(const Keyframe& keyframe) const;
+  void EmitKeyframe(const Slot& slot, std::vector<OdometryEvent>* events);
+  void EmitWindowUpdate(std::vector<OdometryEvent>* events);
+  // The final event of window_[slot], which then leaves the extension.
+  void EmitFinal(int slot, std::vector<OdometryEvent>* events);
+  // final: for the keyframe's final event.
+  std::vector<KeyframePoint> PointsOf(const Keyframe& keyframe, bool final);
   std::vector<Keyframe*> WindowKeyframes() const;
   int SlotIndexOf(int keyframe_id) const;
   SE3d CamFromWorldOf(int keyframe_id) const;
@@ -118,6 +127,7 @@ class LocalMapper {
   int segment_keyframes_ = 0;              // keyframes made in the current segment
   std::vector<KeyframeRecord> keyframes_;  // indexed by keyframe id
   int failed_initializations_ = 0;
+  std::unique_ptr<KeyframePointExtension> extension_;
   TimingStats timing_;
 };
 

@@ -33,7 +33,8 @@ struct Odometry::Worker {
                  inputs.size() > 3) {
         // Behind: skip tracing this non-keyframe to catch up (DSO's needToKetchupMapping).
       } else {
-        output = mapper->Process(message->input);
+        // A little behind: the extension's points (never used for poses) wait.
+        output = mapper->Process(message->input, /*with_extension=*/inputs.size() <= 1);
       }
       {
         std::lock_guard lock(mutex);
@@ -61,12 +62,13 @@ struct Odometry::Worker {
   std::thread thread;
 };
 
-Odometry::Odometry(const OdometryOptions& options, PhotometricMode mode, bool threaded)
+Odometry::Odometry(const OdometryOptions& options, PhotometricMode mode, bool threaded,
+                   std::unique_ptr<KeyframePointExtension> extension)
     : options_(options),
       mode_(mode),
       threaded_(threaded),
       tracker_(options, mode),
-      mapper_(std::make_unique<LocalMapper>(options, mode)) {
+      mapper_(std::make_unique<LocalMapper>(options, mode, std::move(extension))) {
   if (threaded_) worker_ = std::make_unique<Worker>(mapper_.get());
 }
 

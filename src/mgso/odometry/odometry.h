@@ -54,7 +54,10 @@ class Odometry {
   // references over without the tracker waiting (except for the first reference of a
   // segment); otherwise everything runs inside AddFrame, in order, and results repeat bit
   // for bit.
-  Odometry(const OdometryOptions& options, PhotometricMode mode, bool threaded = false);
+  // `extension` (optional): MGSO's densification of the keyframes' point clouds, owned by
+  // the mapper (see KeyframePointExtension); it does not change the trajectory.
+  Odometry(const OdometryOptions& options, PhotometricMode mode, bool threaded = false,
+           std::unique_ptr<KeyframePointExtension> extension = nullptr);
   ~Odometry();
   Odometry(const Odometry&) = delete;
   Odometry& operator=(const Odometry&) = delete;

@@ -7,6 +7,8 @@
 // keyframe of the segment is its origin; its scale is arbitrary, mean inverse depth 1 at
 // initialization). A tracking loss starts a new segment with its own world and scale.
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <variant>
 #include <vector>
@@ -17,16 +19,30 @@
 namespace mgso::odometry {
 
 // A point of a keyframe: host pixel, inverse depth, colour (RGB in [0, 1]) and how it was
-// made.
+// made. Active and marginalized points are the odometry's own (they constrain the poses);
+// extra and interpolated points are MGSO's densification (module densify), which never
+// enters the pose estimation.
 struct KeyframePoint {
-  enum class Source : std::uint8_t { kActive = 0, kMarginalized = 1 };
+  enum class Source : std::uint8_t {
+    kActive = 0,        // in the window optimization now
+    kMarginalized = 1,  // was active, moved into the marginalization prior
+    kExtra = 2,         // traced and fitted against the window, not used for poses
+    kInterpolated = 3,  // Delaunay interpolation in a flat region
+  };
   float u = 0.0f;
   float v = 0.0f;
   float idepth = 0.0f;
-  float idepth_hessian = 0.0f;  // confidence of the inverse depth
+  // H_ρρ of the inverse depth (a precision) for measured points; 0 for interpolated ones.
+  float idepth_hessian = 0.0f;
+  // Measured points: idepth_hessian. Interpolated points: the triangle's confidence in
+  // [0, 1] (densify::InterpolatedPoint).
+  float confidence = 0.0f;
   std::array<float, 3> rgb{};
   Source source = Source::kActive;
 };
+const char* KeyframePointSourceName(KeyframePoint::Source source);
+// The colour of the pixel nearest to (u, v), clamped to the image, RGB in [0, 1].
+std::array<float, 3> PointColour(const ImageRgb8& rgb, float u, float v);
 
 // Every input frame, when it has been tracked (or found lost).
 struct FramePoseEvent {
@@ -68,6 +84,7 @@ struct KeyframeFinalEvent {
   int segment = 0;
   SE3d world_from_cam;
   std::vector<KeyframePoint> points;
+  int frame_id = -1;  // the input frame it was made from
 };
 
 // Tracking was lost (or initialization failed) and a new segment begins.

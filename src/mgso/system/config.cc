@@ -8,6 +8,7 @@ void SystemConfig::Validate() const {
   Require(frame_step >= 1, "frame_step", "must be at least 1");
   dataset.Validate();
   odometry.Validate();
+  points.Validate();
 }
 
 }  // namespace mgso::system

@@ -3,6 +3,7 @@
 // YAML file (--config), overridable with --set key=value, and written as config.yaml next
 // to every output.
 
+#include "mgso/densify/keyframe_densifier.h"
 #include "mgso/io/dataset_options.h"
 #include "mgso/odometry/odometry.h"
 #include "mgso/util/options.h"
@@ -12,6 +13,7 @@ namespace mgso::system {
 struct SystemConfig {
   io::DatasetOptions dataset;
   odometry::OdometryOptions odometry;
+  densify::PointCloudOptions points;  // the MGSO point cloud (mode, extra, delaunay)
   // Start and end (exclusive, −1: all) of the frames to process, and the step between them.
   int first_frame = 0;
   int last_frame = -1;
@@ -24,6 +26,7 @@ struct SystemConfig {
     v("frame_step", frame_step);
     v("dataset", dataset);
     v("odometry", odometry);
+    v("points", points);
   }
   void Validate() const;
 };

@@ -12,10 +12,9 @@
 #include "mgso/util/error.h"
 
 namespace mgso::system {
-namespace {
 
-void CollectPoints(const odometry::KeyframeFinalEvent& event, const PinholeCamera& camera,
-                   const ImageRgb8* /*unused*/, std::vector<io::CloudPoint>* out) {
+void AppendWorldPoints(const odometry::KeyframeFinalEvent& event, const PinholeCamera& camera,
+                       std::vector<io::CloudPoint>* out) {
   for (const odometry::KeyframePoint& p : event.points) {
     if (!(p.idepth > 0)) continue;
     io::CloudPoint point;
@@ -26,15 +25,13 @@ void CollectPoints(const odometry::KeyframeFinalEvent& event, const PinholeCamer
     }
     point.source = static_cast<std::uint8_t>(p.source);
     point.keyframe = event.keyframe_id;
-    point.confidence = p.idepth_hessian;
+    point.confidence = p.confidence;
     out->push_back(point);
   }
 }
 
-}  // namespace
-
 OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, bool deterministic,
-                              ProgressReporter* progress) {
+                              ProgressReporter* progress, const KeyframeFinalCallback& on_final) {
   config.Validate();
   const io::SequenceInfo& info = dataset.info();
   const odometry::FramePreparer preparer(info);
@@ -43,7 +40,9 @@ OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, 
       odometry::ResolvePhotometricMode(config.odometry.photometric_mode, calibrated);
   spdlog::info("odometry: {} {}x{}, photometric mode {}", info.format, preparer.camera().width,
                preparer.camera().height, odometry::PhotometricModeName(mode));
-  odometry::Odometry odometry(config.odometry, mode, /*threaded=*/!deterministic);
+  odometry::Odometry odometry(
+      config.odometry, mode, /*threaded=*/!deterministic,
+      std::make_unique<densify::KeyframeDensifier>(config.points, config.odometry));
 
   OdometryRunResult result;
   const int size = dataset.size().value_or(-1);
@@ -70,7 +69,8 @@ OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, 
     result.max_frame_ms = std::max(result.max_frame_ms, ms);
     for (const odometry::OdometryEvent& event : events) {
       if (const auto* final_event = std::get_if<odometry::KeyframeFinalEvent>(&event)) {
-        CollectPoints(*final_event, preparer.camera(), nullptr, &result.points);
+        AppendWorldPoints(*final_event, preparer.camera(), &result.points);
+        if (on_final) on_final(*final_event);
       }
     }
     events.clear();
@@ -84,7 +84,8 @@ OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, 
   odometry.Finish(&events);
   for (const odometry::OdometryEvent& event : events) {
     if (const auto* final_event = std::get_if<odometry::KeyframeFinalEvent>(&event)) {
-      CollectPoints(*final_event, preparer.camera(), nullptr, &result.points);
+      AppendWorldPoints(*final_event, preparer.camera(), &result.points);
+      if (on_final) on_final(*final_event);
     }
   }
   if (progress != nullptr) progress->Finish();

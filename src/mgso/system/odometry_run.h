@@ -3,6 +3,7 @@
 // prepared and tracked in order; the result holds the trajectory, the keyframes, the final
 // point cloud and the measurements for metrics.json.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,10 +30,19 @@ struct OdometryRunResult {
   int unreadable_frames = 0;
 };
 
+// Appends a keyframe's final points to `out` in world coordinates (points.ply's rows).
+void AppendWorldPoints(const odometry::KeyframeFinalEvent& event, const PinholeCamera& camera,
+                       std::vector<io::CloudPoint>* out);
+
+// Called with every keyframe's final event (its final pose and points), in order.
+using KeyframeFinalCallback = std::function<void(const odometry::KeyframeFinalEvent&)>;
+
 // deterministic: tracking and window optimization in one thread (bit-for-bit repeatable);
-// otherwise the window optimization runs in its own thread.
+// otherwise the window optimization runs in its own thread. The MGSO point cloud
+// (config.points) is built on the window optimization's thread.
 OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, bool deterministic,
-                              ProgressReporter* progress);
+                              ProgressReporter* progress,
+                              const KeyframeFinalCallback& on_final = {});
 
 // world_from_cam entries as TUM trajectory text, with '# segment k' comment lines where a
 // new segment (own world frame and scale) begins.
