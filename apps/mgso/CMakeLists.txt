@@ -3,6 +3,7 @@
 add_executable(mgso
   main.cc
   command_calib.cc
+  command_eval.cc
   command_info.cc
   command_odometry.cc
   command_synth.cc

@@ -25,5 +25,6 @@ Command RegisterInfoCommand(CLI::App& app);
 Command RegisterSynthCommand(CLI::App& app);
 Command RegisterOdometryCommand(CLI::App& app);
 Command RegisterTrainCommand(CLI::App& app);
+Command RegisterEvalCommand(CLI::App& app);
 
 }  // namespace mgso::app

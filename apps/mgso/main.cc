@@ -28,7 +28,7 @@ int RunMain(int argc, char** argv) {
 
   const std::vector<Command> commands = {
       RegisterCalibCommand(app),    RegisterInfoCommand(app),  RegisterSynthCommand(app),
-      RegisterOdometryCommand(app), RegisterTrainCommand(app),
+      RegisterOdometryCommand(app), RegisterTrainCommand(app),     RegisterEvalCommand(app),
   };
 
   try {

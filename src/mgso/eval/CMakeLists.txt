@@ -1,8 +1,13 @@
-# Evaluation: trajectory metrics (ATE), image metrics and reports.
+# Evaluation: trajectory metrics (ATE, RPE), image metrics (PSNR, SSIM, LPIPS), the render
+# protocol, plots and reports.
 mgso_add_library(NAME eval
-  SRCS trajectory_metrics.cc
-  DEPS mgso::util mgso::geometry mgso::io)
+  SRCS trajectory_metrics.cc trajectory_evaluation.cc
+       image_metrics.cc lpips_weights.cc lpips.cc
+       render_evaluation.cc plots.cc report.cc
+  DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::io mgso::splat
+       nlohmann_json::nlohmann_json
+  PRIVATE_DEPS opencv_core opencv_imgproc)
 
 mgso_add_test(NAME eval
-  SRCS trajectory_metrics_test.cc
+  SRCS trajectory_metrics_test.cc trajectory_evaluation_test.cc image_metrics_test.cc lpips_test.cc render_evaluation_test.cc
   DEPS mgso::eval)

@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "mgso/camera/undistorter.h"
+#include "mgso/eval/render_evaluation.h"
 #include "mgso/io/point_cloud_ply.h"
 #include "mgso/splat/image_loss.h"
 #include "mgso/splat/splat_ply.h"
@@ -226,34 +227,11 @@ void TrainConfig::Validate() const {
 }
 
 ImageRgb8 DownscaleRgb(const ImageRgb8& image, int factor) {
-  if (factor == 1) return image;
-  const int w = image.width() / factor;
-  const int h = image.height() / factor;
-  ImageRgb8 out(w, h);
-  const int area = factor * factor;
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      for (int c = 0; c < 3; ++c) {
-        int sum = 0;
-        for (int dy = 0; dy < factor; ++dy) {
-          for (int dx = 0; dx < factor; ++dx) sum += image(factor * x + dx, factor * y + dy, c);
-        }
-        out(x, y, c) = static_cast<std::uint8_t>((sum + area / 2) / area);
-      }
-    }
-  }
-  return out;
+  return eval::BoxDownscale(image, factor);
 }
 
 PinholeCamera DownscaleCamera(const PinholeCamera& camera, int factor) {
-  PinholeCamera out = camera;
-  out.width = camera.width / factor;
-  out.height = camera.height / factor;
-  out.fx = camera.fx / factor;
-  out.fy = camera.fy / factor;
-  out.cx = (camera.cx + 0.5) / factor - 0.5;
-  out.cy = (camera.cy + 0.5) / factor - 0.5;
-  return out;
+  return eval::BoxDownscaleCamera(camera, factor);
 }
 
 float SceneExtent(const std::vector<PosedImage>& images) {
@@ -272,13 +250,7 @@ float SceneExtent(const std::vector<PosedImage>& images) {
 
 ImageRgb8 RenderToImage(splat::Renderer& renderer, const splat::Gaussians& gaussians,
                         const splat::View& view) {
-  const splat::RenderOutput& output = renderer.Render(gaussians, view);
-  ImageRgb8 image(output.width, output.height);
-  for (std::size_t k = 0; k < output.color.size(); ++k) {
-    image.data()[k] =
-        static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(output.color[k], 0.0f, 1.0f)));
-  }
-  return image;
+  return eval::QuantizeRender(renderer.Render(gaussians, view));
 }
 
 ImageQuality EvaluateViews(splat::Renderer& renderer, const splat::Gaussians& gaussians,

@@ -1,0 +1,248 @@
+#include "mgso/eval/trajectory_evaluation.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "mgso/geometry/quaternion.h"
+#include "mgso/io/config.h"
+#include "mgso/io/dataset_files.h"
+#include "mgso/io/open_dataset.h"
+#include "mgso/io/text_lines.h"
+#include "mgso/util/error.h"
+#include "mgso/util/options.h"
+
+namespace mgso::eval {
+namespace {
+
+std::string Trim(std::string_view s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
+  return std::string(s);
+}
+
+// "# segment 3" → 3; nullopt for any other comment. A line that starts like a segment line
+// but has no integer after it is an error (it would silently merge two segments).
+std::optional<int> SegmentLine(const std::string& line, const std::string& source, int number) {
+  std::string rest = Trim(std::string_view(line).substr(1));
+  if (rest.rfind("segment", 0) != 0) return std::nullopt;
+  rest = Trim(std::string_view(rest).substr(7));
+  int id = 0;
+  std::size_t used = 0;
+  try {
+    id = std::stoi(rest, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (rest.empty() || used != rest.size()) {
+    throw InputError(source, number, "expected '# segment <integer>', got '" + line + "'");
+  }
+  return id;
+}
+
+io::TimedPose ParsePoseLine(const io::TextLine& line, const std::string& source) {
+  const std::vector<double> v = io::ParseNumbers(line, source);
+  if (v.size() != 8) {
+    throw InputError(
+        source, line.number,
+        "expected 8 numbers 'timestamp tx ty tz qx qy qz qw', got " + std::to_string(v.size()));
+  }
+  Eigen::Quaterniond q;
+  try {
+    q = QuaternionFromXyzw(v[4], v[5], v[6], v[7]);
+  } catch (const std::invalid_argument&) {
+    throw InputError(source, line.number, "the quaternion is zero or not finite");
+  }
+  return {v[0], SE3d(SO3d::FromQuaternion(q), Vec3d(v[1], v[2], v[3]))};
+}
+
+std::string FormatSeconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", s);
+  return text;
+}
+
+std::optional<SegmentEvaluation> EvaluateSegment(const TrajectorySegment& segment,
+                                                 const std::vector<io::TimedPose>& reference,
+                                                 const TrajectoryEvalOptions& options,
+                                                 int* associated) {
+  SegmentEvaluation result;
+  result.segment = segment.id;
+  result.num_estimated = static_cast<int>(segment.poses.size());
+  result.pairs = AssociateByTimestamp(segment.poses, reference, options.max_time_difference_s);
+  *associated = static_cast<int>(result.pairs.size());
+  std::optional<AteResult> ate = ComputeAte(result.pairs, options.alignment_type());
+  if (!ate) return std::nullopt;
+  result.ate = std::move(*ate);
+  result.rpe = ComputeRpe(result.pairs, result.ate.alignment, options.rpe());
+  return result;
+}
+
+void CombineStatistics(TrajectoryEvaluation* evaluation) {
+  std::vector<double> ate;
+  std::vector<double> rpe_t;
+  std::vector<double> rpe_r;
+  for (const SegmentEvaluation& s : evaluation->segments) {
+    ate.insert(ate.end(), s.ate.errors.begin(), s.ate.errors.end());
+    evaluation->path_length += s.ate.path_length;
+    if (!s.rpe) continue;
+    rpe_t.insert(rpe_t.end(), s.rpe->translation_errors.begin(), s.rpe->translation_errors.end());
+    rpe_r.insert(rpe_r.end(), s.rpe->rotation_errors_deg.begin(), s.rpe->rotation_errors_deg.end());
+  }
+  evaluation->ate = ComputeErrorStatistics(ate);
+  evaluation->rpe_translation = ComputeErrorStatistics(rpe_t);
+  evaluation->rpe_rotation_deg = ComputeErrorStatistics(rpe_r);
+}
+
+}  // namespace
+
+int SegmentedTrajectory::size() const {
+  int n = 0;
+  for (const TrajectorySegment& s : segments) n += static_cast<int>(s.poses.size());
+  return n;
+}
+
+std::vector<io::TimedPose> SegmentedTrajectory::AllPoses() const {
+  std::vector<io::TimedPose> poses;
+  for (const TrajectorySegment& s : segments)
+    poses.insert(poses.end(), s.poses.begin(), s.poses.end());
+  return poses;
+}
+
+SegmentedTrajectory ParseSegmentedTrajectory(const std::string& text, const std::string& source) {
+  SegmentedTrajectory trajectory;
+  trajectory.source = source;
+  std::istringstream in(text);
+  std::string raw;
+  int number = 0;
+  double previous = -std::numeric_limits<double>::infinity();
+  while (std::getline(in, raw)) {
+    ++number;
+    const std::string line = Trim(raw);
+    if (line.empty()) continue;
+    if (line.front() == '#') {
+      if (const std::optional<int> id = SegmentLine(line, source, number)) {
+        trajectory.segments.push_back({*id, {}});
+      }
+      continue;
+    }
+    if (trajectory.segments.empty()) trajectory.segments.push_back({0, {}});
+    const io::TimedPose pose = ParsePoseLine({number, line}, source);
+    io::RequireIncreasingTimestamp(previous, pose.timestamp, source, number);
+    previous = pose.timestamp;
+    trajectory.segments.back().poses.push_back(pose);
+  }
+  std::erase_if(trajectory.segments, [](const TrajectorySegment& s) { return s.poses.empty(); });
+  if (trajectory.segments.empty()) throw InputError(source, "the trajectory has no poses");
+  return trajectory;
+}
+
+SegmentedTrajectory ReadSegmentedTrajectory(const std::filesystem::path& path) {
+  const std::string text = io::ReadTextFile(path);
+  const std::vector<io::TextLine> lines = io::SplitDataLines(text);
+  if (!lines.empty() && lines.front().text.find(',') != std::string::npos) {
+    SegmentedTrajectory trajectory;
+    trajectory.source = path.string();
+    trajectory.segments.push_back({0, io::ReadGroundTruthFile(path)});
+    return trajectory;
+  }
+  return ParseSegmentedTrajectory(text, path.string());
+}
+
+std::vector<io::TimedPose> ReadReferenceTrajectory(const std::filesystem::path& path,
+                                                   std::string* source) {
+  if (std::filesystem::is_directory(path)) {
+    const std::unique_ptr<io::Dataset> dataset = io::OpenDataset(path, io::DatasetOptions{});
+    if (dataset->ground_truth().empty()) {
+      throw InputError(path.string(), "the dataset has no ground-truth trajectory");
+    }
+    *source = dataset->info().ground_truth_source;
+    return dataset->ground_truth();
+  }
+  if (!std::filesystem::exists(path)) {
+    throw InputError(path.string(), "no such ground-truth file or dataset folder");
+  }
+  *source = path.string();
+  std::vector<io::TimedPose> poses = io::ReadGroundTruthFile(path);
+  if (poses.empty()) throw InputError(path.string(), "the trajectory has no poses");
+  return poses;
+}
+
+void TrajectoryEvalOptions::Validate() const {
+  Require(alignment == "sim3" || alignment == "se3" || alignment == "none", "eval.alignment",
+          "must be sim3, se3 or none");
+  Require(max_time_difference_s >= 0.0 && std::isfinite(max_time_difference_s),
+          "eval.max_time_difference_s", "must be a non-negative number of seconds");
+  Require(rpe_unit == "frames" || rpe_unit == "seconds", "eval.rpe_unit",
+          "must be frames or seconds");
+  if (rpe_unit == "frames") {
+    Require(rpe_delta >= 1.0 && rpe_delta == std::round(rpe_delta), "eval.rpe_delta",
+            "must be a whole number of frames, at least 1");
+  } else {
+    Require(rpe_delta > 0.0 && std::isfinite(rpe_delta), "eval.rpe_delta",
+            "must be a positive number of seconds");
+  }
+}
+
+AlignmentType TrajectoryEvalOptions::alignment_type() const {
+  if (alignment == "se3") return AlignmentType::kSE3;
+  if (alignment == "none") return AlignmentType::kNone;
+  return AlignmentType::kSim3;
+}
+
+RpeOptions TrajectoryEvalOptions::rpe() const {
+  RpeOptions rpe;
+  rpe.delta = rpe_delta;
+  rpe.unit = rpe_unit == "seconds" ? DeltaUnit::kSeconds : DeltaUnit::kFrames;
+  rpe.all_pairs = rpe_all_pairs;
+  return rpe;
+}
+
+TrajectoryEvaluation EvaluateTrajectory(const SegmentedTrajectory& estimate,
+                                        const std::vector<io::TimedPose>& reference,
+                                        const std::string& reference_source,
+                                        const TrajectoryEvalOptions& options) {
+  options.Validate();
+  if (reference.empty()) throw InputError(reference_source, "the trajectory has no poses");
+  std::vector<TrajectorySegment> segments = estimate.segments;
+  if (!options.per_segment && segments.size() > 1) {
+    segments = {{segments.front().id, estimate.AllPoses()}};
+  }
+  TrajectoryEvaluation evaluation;
+  evaluation.alignment =
+      options.alignment +
+      (options.per_segment && estimate.segments.size() > 1 ? " per segment" : "");
+  evaluation.num_estimated = estimate.size();
+  int associated_total = 0;
+  for (const TrajectorySegment& segment : segments) {
+    int associated = 0;
+    std::optional<SegmentEvaluation> s = EvaluateSegment(segment, reference, options, &associated);
+    associated_total += associated;
+    if (!s) {
+      evaluation.skipped_segments.push_back(segment.id);
+      continue;
+    }
+    evaluation.num_associated += associated;
+    evaluation.segments.push_back(std::move(*s));
+  }
+  if (associated_total < 3) {
+    throw InputError(
+        estimate.source,
+        "only " + std::to_string(associated_total) + " of " +
+            std::to_string(evaluation.num_estimated) + " poses have a ground-truth pose within " +
+            FormatSeconds(options.max_time_difference_s) + " s in " + reference_source +
+            "; the evaluation needs at least 3 (are both in seconds, of the same "
+            "sequence?)");
+  }
+  if (evaluation.segments.empty()) {
+    throw InputError(estimate.source,
+                     "no segment can be aligned to " + reference_source +
+                         ": each has fewer than 3 associated poses or collinear positions");
+  }
+  CombineStatistics(&evaluation);
+  return evaluation;
+}
+
+}  // namespace mgso::eval
