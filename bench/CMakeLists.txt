@@ -18,3 +18,8 @@ if(MGSO_BUILD_BENCHMARKS)
   add_executable(mgso_point_cloud_bench point_cloud_bench.cc)
   target_link_libraries(mgso_point_cloud_bench PRIVATE mgso::system mgso::synth mgso_compile_options)
 endif()
+# The mapper's costs at 640×480 (docs/mapping.md); one run is the measurement.
+if(MGSO_BUILD_BENCHMARKS)
+  add_executable(mgso_mapping_bench mapping_bench.cc)
+  target_link_libraries(mgso_mapping_bench PRIVATE mgso::mapping mgso::synth mgso_compile_options)
+endif()

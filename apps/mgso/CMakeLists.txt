@@ -6,6 +6,7 @@ add_executable(mgso
   command_eval.cc
   command_info.cc
   command_odometry.cc
+  command_run.cc
   command_synth.cc
   command_train.cc)
 target_include_directories(mgso PRIVATE ${PROJECT_SOURCE_DIR})

@@ -26,5 +26,6 @@ Command RegisterSynthCommand(CLI::App& app);
 Command RegisterOdometryCommand(CLI::App& app);
 Command RegisterTrainCommand(CLI::App& app);
 Command RegisterEvalCommand(CLI::App& app);
+Command RegisterRunCommand(CLI::App& app);
 
 }  // namespace mgso::app

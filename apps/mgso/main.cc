@@ -27,8 +27,9 @@ int RunMain(int argc, char** argv) {
       ->capture_default_str();
 
   const std::vector<Command> commands = {
-      RegisterCalibCommand(app),    RegisterInfoCommand(app),  RegisterSynthCommand(app),
-      RegisterOdometryCommand(app), RegisterTrainCommand(app),     RegisterEvalCommand(app),
+      RegisterRunCommand(app),   RegisterCalibCommand(app),    RegisterInfoCommand(app),
+      RegisterSynthCommand(app), RegisterOdometryCommand(app), RegisterTrainCommand(app),
+      RegisterEvalCommand(app),
   };
 
   try {

@@ -18,3 +18,5 @@ mgso_add_test(NAME splat
        adam_test.cc densification_test.cc splat_ply_test.cc
        renderer_test.cc initialization_test.cc
   DEPS mgso::splat)
+# Adam's update loop vectorizes with the exact square root only without errno (adam.cc).
+set_source_files_properties(adam.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)

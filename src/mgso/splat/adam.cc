@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstddef>
 
-#include <Eigen/Core>
-
 #include "mgso/util/error.h"
 #include "mgso/util/options.h"
 
@@ -24,22 +22,18 @@ struct StepCoefficients {
 };
 
 // One Adam update of a flat array: m ← β₁m + (1−β₁)g, v ← β₂v + (1−β₂)g²,
-// p ← p − lr/(1−β₁ᵗ) · m / (√v/√(1−β₂ᵗ) + ε), the bias-corrected form PyTorch uses. Eigen
-// array expressions over blocks small enough to stay in L1, so that the three statements
-// are one pass over memory (the update is memory bound) and vectorize (a plain loop with
-// std::sqrt does not, because of errno).
+// p ← p − lr/(1−β₁ᵗ) · m / (√v/√(1−β₂ᵗ) + ε), the bias-corrected form PyTorch uses. One
+// pass over memory (the update is memory bound). The square root is the exact IEEE one:
+// this file is compiled with -fno-math-errno so that the loop vectorizes (sqrtps) —
+// Eigen's array sqrt under EIGEN_FAST_MATH is an approximation used only on the aligned
+// part of an array, which made results depend on heap addresses.
 void AdamUpdate(const StepCoefficients& c, std::size_t n, float* param, const float* grad, float* m,
                 float* v) {
-  constexpr std::size_t kBlock = 512;
-  for (std::size_t start = 0; start < n; start += kBlock) {
-    const auto len = static_cast<Eigen::Index>(std::min(kBlock, n - start));
-    Eigen::Map<Eigen::ArrayXf> p_block(param + start, len);
-    Eigen::Map<const Eigen::ArrayXf> g_block(grad + start, len);
-    Eigen::Map<Eigen::ArrayXf> m_block(m + start, len);
-    Eigen::Map<Eigen::ArrayXf> v_block(v + start, len);
-    m_block = c.beta1 * m_block + c.one_minus_beta1 * g_block;
-    v_block = c.beta2 * v_block + c.one_minus_beta2 * g_block.square();
-    p_block -= c.step_size * m_block / (v_block.sqrt() * c.inv_bias2_sqrt + c.eps);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float g = grad[i];
+    m[i] = c.beta1 * m[i] + c.one_minus_beta1 * g;
+    v[i] = c.beta2 * v[i] + c.one_minus_beta2 * g * g;
+    param[i] -= c.step_size * m[i] / (std::sqrt(v[i]) * c.inv_bias2_sqrt + c.eps);
   }
 }
 

@@ -18,7 +18,11 @@ void RenderOptions::Validate() const {
 Renderer::Renderer(RenderOptions options)
     : options_(std::move(options)),
       pool_(std::make_unique<ThreadPool>(options_.num_threads)),
-      rasterizer_(options_.raster) {
+      rasterizer_([this] {
+        RasterOptions raster = options_.raster;
+        raster.num_threads = options_.num_threads;  // one thread budget for the renderer
+        return raster;
+      }()) {
   options_.Validate();
 }
 

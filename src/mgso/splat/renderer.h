@@ -22,7 +22,8 @@ namespace mgso::splat {
 struct RenderOptions {
   ProjectionOptions projection;
   RasterOptions raster;
-  int num_threads = 0;  // the projection's pool (0: one per hardware thread)
+  // Threads of the projection's and the rasterizer's pools (0: one per hardware thread).
+  int num_threads = 0;
 
   template <class V>
   void VisitFields(V&& v) {

@@ -3,7 +3,15 @@
 #include <algorithm>
 #include <cstdio>
 
+#include <sys/resource.h>
+
 namespace mgso {
+
+double PeakRssMb() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
+  return static_cast<double>(usage.ru_maxrss) * 1024.0 / 1e6;  // ru_maxrss is in KiB (Linux)
+}
 
 void TimingStats::Add(std::string_view name, double ms) {
   auto it = entries_.find(name);

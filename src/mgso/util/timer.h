@@ -51,6 +51,9 @@ class TimingStats {
   std::map<std::string, TimingEntry, std::less<>> entries_;
 };
 
+// The process's peak resident set size so far, in MB (10⁶ bytes); 0 where unknown.
+double PeakRssMb();
+
 class ScopedTimer {
  public:
   ScopedTimer(TimingStats& stats, std::string_view name) : stats_(stats), name_(name) {}

@@ -1,0 +1,261 @@
+// mgso run DATASET [--output DIR] [--format F] [--calib FILE] [--config FILE]
+//                  [--set key=value]... [--realtime|--no-realtime] [--fps F]
+//                  [--final-iterations N] [--deterministic]
+// The whole MGSO system: tracking and online Gaussian mapping. Writes trajectory.txt,
+// keyframes.txt, map.ply, points.ply, metrics.json, config.yaml and renders/ to DIR.
+// Ctrl-C stops the run and still writes every output for what was processed.
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "mgso/eval/plots.h"
+#include "mgso/eval/render_evaluation.h"
+#include "mgso/image/image_io.h"
+#include "mgso/io/config.h"
+#include "mgso/io/open_dataset.h"
+#include "mgso/splat/splat_ply.h"
+#include "mgso/system/odometry_run.h"
+#include "mgso/system/slam_run.h"
+
+#include "apps/mgso/commands.h"
+
+namespace mgso::app {
+namespace {
+
+// The one piece of process-wide state: set by SIGINT, read by the run (signal handlers can
+// reach nothing else).
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void OnInterrupt(int /*signal*/) { g_interrupted.store(true); }
+
+// Installs OnInterrupt for the life of a run, then restores the previous handler.
+class InterruptScope {
+ public:
+  InterruptScope() {
+    g_interrupted.store(false);
+    previous_ = std::signal(SIGINT, OnInterrupt);
+  }
+  ~InterruptScope() { std::signal(SIGINT, previous_); }
+  InterruptScope(const InterruptScope&) = delete;
+  InterruptScope& operator=(const InterruptScope&) = delete;
+
+ private:
+  void (*previous_)(int) = SIG_DFL;
+};
+
+struct RunArgs {
+  std::string dataset;
+  std::string output = "out/run";
+  std::string format;
+  std::string calibration;
+  std::string config_file;
+  std::vector<std::string> overrides;
+  std::optional<bool> realtime;
+  std::optional<int> final_iterations;
+  double fps = 0.0;
+  bool deterministic = false;
+};
+
+// Video files and live cameras run in real time unless told otherwise; datasets do not.
+bool RealtimeByDefault(const std::string& format) {
+  return format == "video" || format == "camera";
+}
+
+// The estimated poses of the map's segment, for rendering at them.
+eval::SegmentedTrajectory MapSegmentPoses(const system::SlamRunResult& result) {
+  eval::SegmentedTrajectory trajectory;
+  trajectory.source = "trajectory.txt";
+  eval::TrajectorySegment segment;
+  segment.id = result.map_segment;
+  for (const odometry::TrajectoryEntry& e : result.trajectory) {
+    if (e.segment == result.map_segment) segment.poses.push_back({e.timestamp, e.world_from_cam});
+  }
+  trajectory.segments.push_back(std::move(segment));
+  return trajectory;
+}
+
+// PSNR/SSIM of the map rendered at the estimated poses of every eval_every-th frame (the
+// paper's protocol); the first `renders` of them are written as input | render | error.
+nlohmann::json EvaluateMap(io::Dataset& dataset, const system::SlamConfig& config,
+                           const system::SlamRunResult& result,
+                           const std::filesystem::path& renders_dir) {
+  nlohmann::json out;
+  if (result.map.size() == 0 || result.map_segment < 0) {
+    out["psnr_db"] = nullptr;
+    out["note"] = "no map";
+    return out;
+  }
+  eval::RenderEvalOptions options;
+  options.every = config.run.eval_every;
+  options.first_frame = config.system.first_frame;
+  options.last_frame = config.system.last_frame;
+  options.render = config.mapping.trainer.render;
+  std::filesystem::create_directories(renders_dir);
+  int written = 0;
+  const eval::RenderEvaluation evaluation = eval::EvaluateRenders(
+      dataset, result.map, MapSegmentPoses(result), options, nullptr,
+      [&](const eval::FrameQuality& q, const ImageRgb8& render, const ImageRgb8& reference) {
+        if (written >= config.run.renders) return;
+        char name[64];
+        std::snprintf(name, sizeof(name), "frame_%06d.png", q.index);
+        char caption[128];
+        std::snprintf(caption, sizeof(caption), "frame %d: input | render | error  %.2f dB",
+                      q.index, q.psnr);
+        WriteImage(renders_dir / name, eval::RenderComparison(reference, render, caption));
+        ++written;
+      });
+  out["psnr_db"] = evaluation.psnr;
+  out["ssim"] = evaluation.ssim;
+  out["frames"] = evaluation.frames.size();
+  out["frames_without_pose"] = evaluation.without_pose;
+  out["every"] = config.run.eval_every;
+  return out;
+}
+
+nlohmann::json TimingJson(const TimingStats& timing) {
+  nlohmann::json out;
+  for (const auto& [name, entry] : timing.entries()) {
+    out[name] = {{"count", entry.count}, {"mean_ms", entry.MeanMs()}, {"max_ms", entry.max_ms}};
+  }
+  return out;
+}
+
+int RunRunCommand(const RunArgs& args) {
+  system::SlamConfig config;
+  if (!args.config_file.empty()) io::LoadOptionsYaml(args.config_file, config);
+  ApplyOverrides(config, args.overrides);
+  if (!args.format.empty()) config.system.dataset.format = args.format;
+  if (!args.calibration.empty()) config.system.dataset.calibration = args.calibration;
+  if (args.final_iterations) config.run.final_iterations = *args.final_iterations;
+  config.Validate();
+
+  auto dataset = io::OpenDataset(args.dataset, config.system.dataset);
+  system::SlamRunOptions options;
+  options.deterministic = args.deterministic;
+  options.realtime =
+      !args.deterministic && args.realtime.value_or(RealtimeByDefault(dataset->info().format));
+  options.fps = args.fps;
+  const std::filesystem::path out(args.output);
+  std::filesystem::create_directories(out);
+  io::WriteTextFileAtomic(out / "config.yaml", io::OptionsToYaml(config));
+
+  system::SlamRunResult result;
+  {
+    InterruptScope interrupt;
+    options.stop = &g_interrupted;
+    ProgressReporter progress("run", dataset->size());
+    result = system::RunSlam(*dataset, config, options, &progress);
+  }
+  if (result.interrupted) spdlog::warn("interrupted: writing what was processed");
+
+  io::WriteTextFileAtomic(out / "trajectory.txt",
+                          system::FormatSegmentedTrajectory(result.trajectory));
+  io::WriteTextFileAtomic(out / "keyframes.txt",
+                          system::FormatSegmentedTrajectory(result.keyframes));
+  io::WritePointCloudPly(out / "points.ply", result.points);
+  splat::WriteSplatPly(out / "map.ply", result.map);
+  const std::uintmax_t map_bytes = std::filesystem::file_size(out / "map.ply");
+
+  nlohmann::json metrics;
+  metrics["dataset"] = std::filesystem::absolute(args.dataset).string();  // for mgso eval report
+  metrics["format"] = dataset->info().format;
+  metrics["realtime"] = options.realtime;
+  metrics["deterministic"] = options.deterministic;
+  metrics["interrupted"] = result.interrupted;
+  metrics["points_mode"] = config.system.points.mode;
+  metrics["frames"] = result.frames_read;
+  metrics["tracked_frames"] = result.odometry_stats.tracked_frames;
+  metrics["dropped_frames"] = result.dropped_frames;
+  metrics["unreadable_frames"] = result.unreadable_frames;
+  metrics["keyframes"] = result.odometry_stats.keyframes;
+  metrics["segments"] = result.odometry_stats.segments;
+  metrics["lost"] = result.odometry_stats.lost;
+  metrics["tracking_fps"] = result.tracking_fps;
+  metrics["mapping_iterations"] = result.mapping_iterations;
+  metrics["final_iterations"] = result.final_iterations;
+  metrics["mapping_iterations_per_s"] =
+      result.wall_s > 0.0 ? result.mapping_iterations / result.wall_s : 0.0;
+  metrics["num_gaussians"] = result.map.size();
+  metrics["map_segment"] = result.map_segment;
+  metrics["map_bytes"] = map_bytes;
+  metrics["map_mb"] = static_cast<double>(map_bytes) / 1e6;  // 10^6 bytes
+  metrics["points"] = result.points.size();
+  metrics["dropped_events"] = result.dropped_events;
+  metrics["wall_s"] = result.wall_s;
+  metrics["stream_s"] = result.stream_s;
+  const mapping::MapperStats& ms = result.mapper_stats;
+  metrics["mapping"] = {{"gaussians_seeded", ms.gaussians_seeded},
+                        {"seeding_passes", ms.seeding_passes},
+                        {"seeding_ms", ms.seeding_ms},
+                        {"densify_steps", ms.densify_steps},
+                        {"cloned", ms.cloned},
+                        {"split", ms.split},
+                        {"pruned", ms.pruned},
+                        {"iterations_per_level", ms.iterations_per_level}};
+  metrics["timing"] = {{"odometry", TimingJson(result.odometry_timing)},
+                       {"mapping", TimingJson(result.mapper_timing)}};
+  system::AddTrajectoryMetrics(result.trajectory, dataset->ground_truth(),
+                               config.system.dataset.gt_tolerance_s, &metrics);
+  metrics["render_eval"] = EvaluateMap(*dataset, config, result, out / "renders");
+  if (metrics["render_eval"].contains("ssim")) {
+    metrics["psnr_db"] = metrics["render_eval"]["psnr_db"];
+    metrics["ssim"] = metrics["render_eval"]["ssim"];
+  }
+  metrics["peak_rss_mb"] = PeakRssMb();
+  io::WriteTextFileAtomic(out / "metrics.json", metrics.dump(2) + "\n");
+
+  std::printf(
+      "frames %d (dropped %d), keyframes %d, tracking %.0f fps, %d mapping iterations, "
+      "%d Gaussians (%.2f MB), %.1f s\n",
+      result.frames_read, result.dropped_frames, result.odometry_stats.keyframes,
+      result.tracking_fps, result.mapping_iterations, result.map.size(),
+      static_cast<double>(map_bytes) / 1e6, result.wall_s);
+  if (metrics.contains("ate_rmse_m")) {
+    std::printf("ATE %.4f m (%.3f %% of the path), Sim3-aligned per segment\n",
+                metrics["ate_rmse_m"].get<double>(), metrics["ate_percent_of_path"].get<double>());
+  }
+  if (metrics.contains("psnr_db") && !metrics["psnr_db"].is_null()) {
+    std::printf("map at the estimated poses, every %d frames: PSNR %.2f dB, SSIM %.4f\n",
+                config.run.eval_every, metrics["psnr_db"].get<double>(),
+                metrics["ssim"].get<double>());
+  }
+  std::printf("wrote %s\n", out.string().c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+Command RegisterRunCommand(CLI::App& app) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "The MGSO system: tracking and online 3DGS mapping; trajectory, map, points, metrics");
+  sub->add_option("dataset", args->dataset, "dataset folder or video file")->required();
+  sub->add_option("--output,-o", args->output, "output folder")->capture_default_str();
+  sub->add_option("--format", args->format,
+                  "force the dataset format (tum, euroc, replica, dso, video, camera)");
+  sub->add_option("--calib", args->calibration, "DSO camera.txt overriding the dataset's");
+  sub->add_option("--config", args->config_file, "YAML configuration file");
+  sub->add_option("--set", args->overrides, "override one option, key=value (repeatable)")
+      ->allow_extra_args(false);
+  sub->add_flag(
+      "--realtime,!--no-realtime", args->realtime,
+      "feed frames at the dataset's rate by the wall clock, skipping (and counting) those the "
+      "tracker cannot keep up with (default for video and camera input)");
+  sub->add_option("--fps", args->fps, "real-time rate (default: the dataset's timestamps)");
+  sub->add_option("--final-iterations", args->final_iterations,
+                  "training iterations after the last frame (default run.final_iterations)");
+  sub->add_flag("--deterministic", args->deterministic,
+                "one thread, fixed training iterations per frame: results repeat bit for bit");
+  return {sub, [args] { return RunRunCommand(*args); }};
+}
+
+}  // namespace mgso::app

@@ -1,0 +1,13 @@
+# The online Gaussian mapper: keyframe store, Gaussian seeding where the map is empty,
+# times-of-use keyframe sampling, Gaussian-pyramid schedule, training loop.
+# It reads the odometry's value types (odometry/odometry_events.h, header only) and links
+# no odometry code.
+mgso_add_library(NAME mapping
+  SRCS mapper_options.cc keyframe_sampler.cc pyramid_schedule.cc seeding.cc mapper.cc
+  DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::splat
+  PRIVATE_DEPS nanoflann::nanoflann)
+
+mgso_add_test(NAME mapping
+  SRCS keyframe_sampler_test.cc pyramid_schedule_test.cc mapper_options_test.cc
+       seeding_test.cc mapper_test.cc mapper_synthetic_test.cc
+  DEPS mgso::mapping mgso::synth)

@@ -1,0 +1,94 @@
+#include "mgso/mapping/mapper_options.h"
+
+#include <cmath>
+#include <functional>
+#include <initializer_list>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "mgso/util/error.h"
+#include "mgso/util/options.h"
+
+namespace mgso::mapping {
+namespace {
+
+constexpr int kMaxSubLevels = 4;  // 1/16 of 640×480 is 40×30: coarser teaches nothing
+
+// The splat options name themselves "splat.<group>.<field>" (their place under `mgso
+// train`); under the mapper the same field is "mapping.<where>.<field>". Rewrites the
+// option name of an InputError from `validate` by the first matching prefix.
+void ValidateRenamed(const std::function<void()>& validate,
+                     std::initializer_list<std::pair<std::string_view, std::string_view>> renames) {
+  try {
+    validate();
+  } catch (const InputError& error) {
+    const std::string& source = error.source();
+    for (const auto& [from, to] : renames) {
+      const std::string prefix = "option " + std::string(from);
+      if (source.starts_with(prefix)) {
+        throw InputError("option " + std::string(to) + source.substr(prefix.size()),
+                         error.problem());
+      }
+    }
+    throw;
+  }
+}
+
+bool FiniteNonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
+
+void ValidateSeeding(const SeedingOptions& seeding) {
+  Require(seeding.alpha_threshold > 0.0 && seeding.alpha_threshold <= 1.0,
+          "mapping.seeding.alpha_threshold", "must be in (0, 1]");
+  Require(seeding.render_level >= 0 && seeding.render_level <= kMaxSubLevels,
+          "mapping.seeding.render_level", "must be in [0, 4]");
+  Require(seeding.min_new_points >= 1, "mapping.seeding.min_new_points", "must be at least 1");
+  Require(FiniteNonNegative(seeding.min_idepth_hessian), "mapping.seeding.min_idepth_hessian",
+          "must be finite and non-negative");
+  ValidateRenamed([&] { seeding.gaussians.Validate(); },
+                  {{"splat.init.", "mapping.seeding.gaussians."}});
+}
+
+void ValidatePyramid(const PyramidOptions& pyramid) {
+  Require(pyramid.num_sub_levels() <= kMaxSubLevels, "mapping.pyramid.sub_level_uses",
+          "must have at most 4 entries (sub-levels)");
+  for (const int uses : pyramid.sub_level_uses) {
+    Require(uses >= 0, "mapping.pyramid.sub_level_uses", "must be non-negative");
+  }
+}
+
+}  // namespace
+
+splat::TrainerOptions DefaultMapperTrainerOptions() {
+  splat::TrainerOptions options;
+  splat::DensificationOptions& densification = options.densification;
+  densification.strategy = "absgs";  // MGSO: AbsGS's homodirectional split against floaters
+  densification.interval = 1000;     // MGSO: "every 1000 training iterations"
+  densification.start_iteration = 0;
+  densification.stop_iteration = 1'000'000'000;  // online: new keyframes keep coming
+  densification.opacity_reset_interval = 0;      // as Photo-SLAM's monocular configs
+  densification.max_screen_radius = 0.0;         // the paper prunes by opacity only
+  densification.max_world_size = 0.0;
+  // The mapping thread keeps to one core: on a 2-core machine the tracking thread has the
+  // other, and real-time tracking comes first (docs/system.md).
+  options.render.num_threads = 1;
+  return options;
+}
+
+void MapperOptions::Validate() const {
+  ValidateSeeding(seeding);
+  ValidatePyramid(pyramid);
+  Require(sampling.new_keyframe_uses >= 0, "mapping.sampling.new_keyframe_uses",
+          "must be non-negative");
+  Require(std::isfinite(extent.camera_factor) && extent.camera_factor >= 0.0,
+          "mapping.extent.camera_factor", "must be finite and non-negative");
+  Require(std::isfinite(extent.depth_factor) && extent.depth_factor >= 0.0,
+          "mapping.extent.depth_factor", "must be finite and non-negative");
+  Require(extent.camera_factor > 0.0 || extent.depth_factor > 0.0, "mapping.extent",
+          "camera_factor and depth_factor cannot both be 0");
+  ValidateRenamed([&] { trainer.Validate(); },
+                  {{"splat.projection.", "mapping.trainer.render.projection."},
+                   {"splat.", "mapping.trainer."}});
+}
+
+}  // namespace mgso::mapping

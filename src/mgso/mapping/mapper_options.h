@@ -1,0 +1,121 @@
+#pragma once
+// Options of the online Gaussian mapper (config key "mapping"). Defaults follow the MGSO
+// paper (3DGS's optimization defaults, densification every 1000 iterations with AbsGS's
+// split rule, opacity pruning) and Photo-SLAM (Gaussian-pyramid training, times-of-use
+// keyframe sampling); where this mapper chooses for itself, docs/mapping.md says why.
+
+#include <cstdint>
+#include <vector>
+
+#include "mgso/splat/initialization.h"
+#include "mgso/splat/trainer.h"
+
+namespace mgso::mapping {
+
+// Where and how a keyframe's points become Gaussians (docs/mapping.md, "Seeding").
+struct SeedingOptions {
+  // A point becomes a Gaussian only where the map's accumulated alpha, rendered at its
+  // keyframe's current pose, is below this: the map is empty there (the MGSO idea: insert
+  // Gaussians in unmapped areas only). A trained surface gives about 1; freshly seeded
+  // Gaussians (opacity 0.1, overlapping their neighbours) about 0.5 on a uniform point
+  // grid, less where the points are sparse (docs/mapping.md measures the choice).
+  double alpha_threshold = 0.3;
+  // The alpha is rendered at 1/2^render_level of the keyframe's resolution (cheap: 1/16
+  // of the pixels at level 2).
+  int render_level = 2;
+  // A window update runs a keyframe's seeding pass only once it holds at least this many
+  // points never considered before (DSO activates points into a window keyframe a few at a
+  // time). The final pass (marginalization) always runs.
+  int min_new_points = 200;
+  // Points with a lower inverse-depth Hessian (idepth_hessian) are not seeded; 0 keeps all
+  // (MGSO seeds from every point the odometry outputs, interpolated ones included).
+  double min_idepth_hessian = 0.0;
+  // The new Gaussians: 3DGS's create_from_pcd (opacity 0.1, identity rotation, isotropic
+  // scale √(mean squared distance to the 3 nearest points), searched among all of the
+  // keyframe's valid points), RGB colour (sh_degree 0, the MGSO paper's choice).
+  splat::InitializationOptions gaussians;
+
+  template <class V>
+  void VisitFields(V&& v) {
+    v("alpha_threshold", alpha_threshold);
+    v("render_level", render_level);
+    v("min_new_points", min_new_points);
+    v("min_idepth_hessian", min_idepth_hessian);
+    v("gaussians", gaussians);
+  }
+};
+
+// Photo-SLAM's Gaussian-pyramid training (its GausPyramid.num_sub_levels = 2,
+// sub_level_times_of_use = [8, 8]).
+struct PyramidOptions {
+  // Uses of each keyframe at its coarse levels, coarsest first: with [8, 8] its first 8
+  // uses are at 1/4 resolution, the next 8 at 1/2, all later ones at full resolution. The
+  // length is the number of sub-levels (0 to 4; empty: always full resolution).
+  std::vector<int> sub_level_uses = {8, 8};
+
+  template <class V>
+  void VisitFields(V&& v) {
+    v("sub_level_uses", sub_level_uses);
+  }
+  int num_sub_levels() const { return static_cast<int>(sub_level_uses.size()); }
+};
+
+// Photo-SLAM's times-of-use keyframe sampling (useOneRandomSlidingWindowKeyframe).
+struct SamplingOptions {
+  // Uses a new keyframe is credited with; keyframes with credit left are drawn first, so
+  // new keyframes are trained more. Photo-SLAM: 2 (TUM monocular), 8 (Replica, with a GPU's
+  // iteration rate); a CPU trains fewer iterations per keyframe, so 2.
+  int new_keyframe_uses = 2;
+
+  template <class V>
+  void VisitFields(V&& v) {
+    v("new_keyframe_uses", new_keyframe_uses);
+  }
+};
+
+// 3DGS's cameras_extent E, which scales the position learning rate and the densification
+// size thresholds, fixed when a segment starts training:
+//   E = max(camera_factor · max_i ‖c_i − c̄‖, depth_factor · median seeded depth).
+// The depth term keeps E meaningful while the keyframe centres are still close together
+// (a monocular segment starts with a tiny baseline).
+struct ExtentOptions {
+  double camera_factor = 1.1;  // 3DGS getNerfppNorm
+  double depth_factor = 1.0;
+
+  template <class V>
+  void VisitFields(V&& v) {
+    v("camera_factor", camera_factor);
+    v("depth_factor", depth_factor);
+  }
+};
+
+// The splat trainer's options with the mapper's defaults: AbsGS densification and pruning
+// every 1000 iterations for the whole run, no opacity reset (it would erase the trained
+// map of every region the camera has left), opacity pruning only (no screen-size or
+// world-size pruning).
+splat::TrainerOptions DefaultMapperTrainerOptions();
+
+struct MapperOptions {
+  // Of the keyframe order (sampling) and of the densification's split samples.
+  std::uint64_t seed = 0;
+  SeedingOptions seeding;
+  PyramidOptions pyramid;
+  SamplingOptions sampling;
+  ExtentOptions extent;
+  splat::TrainerOptions trainer = DefaultMapperTrainerOptions();
+
+  template <class V>
+  void VisitFields(V&& v) {
+    v("seed", seed);
+    v("seeding", seeding);
+    v("pyramid", pyramid);
+    v("sampling", sampling);
+    v("extent", extent);
+    v("trainer", trainer);
+  }
+  // Throws InputError naming the option "mapping.<field>" (nested splat options too, e.g.
+  // "mapping.trainer.adam.eps").
+  void Validate() const;
+};
+
+}  // namespace mgso::mapping

@@ -1,0 +1,311 @@
+#include "mgso/mapping/mapper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "mgso/util/error.h"
+#include "mgso/util/random.h"
+
+namespace mgso::mapping {
+namespace {
+
+constexpr int kWidth = 64;
+constexpr int kHeight = 48;
+
+PinholeCamera TestCamera() {
+  PinholeCamera camera;
+  camera.width = kWidth;
+  camera.height = kHeight;
+  camera.fx = camera.fy = 50.0;
+  camera.cx = 31.5;
+  camera.cy = 23.5;
+  return camera;
+}
+
+SE3d Pose(double x, double yaw = 0.0) {
+  return SE3d(SO3d::Exp(Vec3d(0.0, yaw, 0.0)), Vec3d(x, 0.0, 0.0));
+}
+
+std::shared_ptr<const ImageRgb8> NoiseImage(std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  auto image = std::make_shared<ImageRgb8>(kWidth, kHeight);
+  for (std::size_t k = 0; k < image->num_values(); ++k) {
+    image->data()[k] = static_cast<std::uint8_t>(rng.Below(256));
+  }
+  return image;
+}
+
+// A textured plane 2 m ahead: every 2nd pixel a point coloured by the image.
+std::vector<odometry::KeyframePoint> ImagePoints(const ImageRgb8& image) {
+  std::vector<odometry::KeyframePoint> points;
+  for (int y = 0; y < kHeight; y += 2) {
+    for (int x = 0; x < kWidth; x += 2) {
+      odometry::KeyframePoint p;
+      p.u = static_cast<float>(x);
+      p.v = static_cast<float>(y);
+      p.idepth = 0.5f;
+      for (int c = 0; c < 3; ++c) p.rgb[static_cast<std::size_t>(c)] = image(x, y, c) / 255.0f;
+      points.push_back(p);
+    }
+  }
+  return points;
+}
+
+odometry::KeyframeEvent Keyframe(int id, int segment, const SE3d& pose, bool with_points = true) {
+  odometry::KeyframeEvent event;
+  event.keyframe_id = id;
+  event.frame_id = 3 * id;
+  event.segment = segment;
+  event.world_from_cam = pose;
+  event.rgb = NoiseImage(static_cast<std::uint64_t>(id));
+  if (with_points) event.points = ImagePoints(*event.rgb);
+  return event;
+}
+
+MapperOptions TestOptions() {
+  MapperOptions options;
+  options.seeding.min_new_points = 1;
+  options.trainer.render.num_threads = 1;
+  return options;
+}
+
+TEST(Mapper, NothingToTrainWithoutKeyframesAndGaussians) {
+  Mapper mapper(TestOptions(), TestCamera());
+  EXPECT_FALSE(mapper.TrainStep());
+  EXPECT_EQ(mapper.output_segment(), -1);
+  EXPECT_TRUE(mapper.FinalMap().empty());
+  mapper.Handle(odometry::SegmentStartEvent{0, 0});
+  EXPECT_FALSE(mapper.TrainStep());
+  mapper.Handle(Keyframe(1, 0, Pose(0.0), /*with_points=*/false));
+  EXPECT_EQ(mapper.num_keyframes(), 1);
+  EXPECT_FALSE(mapper.TrainStep());  // a keyframe but no Gaussian yet
+  odometry::WindowUpdateEvent update;
+  update.keyframes.push_back({1, Pose(0.0), ImagePoints(*NoiseImage(1))});
+  mapper.Handle(update);
+  EXPECT_GT(mapper.num_gaussians(), 0);
+  EXPECT_TRUE(mapper.TrainStep());
+  EXPECT_EQ(mapper.iterations(), 1);
+}
+
+TEST(Mapper, EachKeyframeFollowsThePyramidSchedule) {
+  MapperOptions options = TestOptions();
+  options.pyramid.sub_level_uses = {2, 3};
+  Mapper mapper(options, TestCamera());
+  mapper.Handle(Keyframe(1, 0, Pose(0.0)));
+  std::vector<int> levels;
+  for (int i = 0; i < 8; ++i) {
+    ASSERT_TRUE(mapper.TrainStep());
+    const MapperStepInfo& step = mapper.last_step();
+    levels.push_back(step.level);
+    EXPECT_EQ(step.width, kWidth >> step.level);
+    EXPECT_EQ(step.height, kHeight >> step.level);
+  }
+  EXPECT_EQ(levels, (std::vector<int>{2, 2, 1, 1, 1, 0, 0, 0}));
+  EXPECT_EQ(mapper.stats().iterations_per_level, (std::vector<int>{3, 3, 2}));
+
+  // A second keyframe starts its own schedule at the coarsest level, and being new it is
+  // drawn before the first one gets another turn.
+  mapper.Handle(Keyframe(2, 0, Pose(0.1)));
+  ASSERT_TRUE(mapper.TrainStep());
+  EXPECT_EQ(mapper.last_step().keyframe_id, 2);
+  EXPECT_EQ(mapper.last_step().level, 2);
+}
+
+TEST(Mapper, PoseUpdatesMoveTheTrainingViewsNotTheGaussians) {
+  MapperOptions options = TestOptions();
+  options.pyramid.sub_level_uses = {};
+  Mapper mapper(options, TestCamera());
+  mapper.Handle(Keyframe(1, 0, Pose(0.0)));
+  const std::vector<float> seeded_positions = mapper.Map(0).position;
+  ASSERT_TRUE(mapper.TrainStep());
+  EXPECT_TRUE(mapper.last_step().world_from_cam.matrix().isApprox(Pose(0.0).matrix(), 0.0));
+
+  odometry::WindowUpdateEvent update;
+  update.keyframes.push_back({1, Pose(0.05, 0.02), {}});
+  update.keyframes.push_back({99, Pose(1.0), {}});  // never announced: ignored
+  mapper.Handle(update);
+  EXPECT_TRUE(
+      mapper.KeyframeInfo(0, 1)->world_from_cam.matrix().isApprox(Pose(0.05, 0.02).matrix(), 0.0));
+  EXPECT_EQ(mapper.stats().unknown_keyframe_events, 1);
+  ASSERT_TRUE(mapper.TrainStep());
+  EXPECT_TRUE(mapper.last_step().world_from_cam.matrix().isApprox(Pose(0.05, 0.02).matrix(), 0.0));
+
+  odometry::KeyframeFinalEvent final_event;
+  final_event.keyframe_id = 1;
+  final_event.world_from_cam = Pose(0.07, -0.01);
+  mapper.Handle(final_event);
+  ASSERT_TRUE(mapper.TrainStep());
+  EXPECT_TRUE(mapper.last_step().world_from_cam.matrix().isApprox(Pose(0.07, -0.01).matrix(), 0.0));
+  EXPECT_EQ(mapper.stats().pose_updates, 2);
+  const std::optional<MapperKeyframeInfo> info = mapper.KeyframeInfo(0, 1);
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->uses, 3);
+  EXPECT_EQ(info->frame_id, 3);
+  EXPECT_TRUE(info->final);
+  EXPECT_FALSE(mapper.KeyframeInfo(0, 2).has_value());
+
+  // Only training moved the Gaussians (by small steps), not the pose updates.
+  Mapper untrained(options, TestCamera());
+  untrained.Handle(Keyframe(1, 0, Pose(0.0)));
+  untrained.Handle(update);
+  untrained.Handle(final_event);
+  EXPECT_EQ(untrained.Map(0).position, seeded_positions);
+}
+
+TEST(Mapper, SegmentsKeepSeparateMapsAndTheLargestIsTheOutput) {
+  Mapper mapper(TestOptions(), TestCamera());
+  mapper.Handle(odometry::SegmentStartEvent{0, 0});
+  mapper.Handle(Keyframe(1, 0, Pose(0.0)));
+  mapper.Handle(Keyframe(2, 0, Pose(0.5)));
+  const int segment0_gaussians = mapper.Map(0).size();
+  ASSERT_GT(segment0_gaussians, 0);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(mapper.TrainStep());
+  EXPECT_EQ(mapper.last_step().segment, 0);
+
+  // Tracking lost: segment 1 starts with its own world. Until it has a Gaussian the
+  // mapper keeps training segment 0.
+  mapper.Handle(odometry::SegmentStartEvent{1, 40});
+  EXPECT_EQ(mapper.current_segment(), 1);
+  ASSERT_TRUE(mapper.TrainStep());
+  EXPECT_EQ(mapper.last_step().segment, 0);
+  mapper.Handle(Keyframe(3, 1, Pose(0.0)));
+  ASSERT_TRUE(mapper.TrainStep());
+  EXPECT_EQ(mapper.last_step().segment, 1);
+  EXPECT_EQ(mapper.last_step().keyframe_id, 3);
+  EXPECT_EQ(mapper.output_segment(), 0);
+  EXPECT_EQ(mapper.FinalMap().size(), mapper.Map(0).size());
+  EXPECT_EQ(mapper.segments(), (std::vector<int>{0, 1}));
+  EXPECT_EQ(mapper.KeyframeIds(1), (std::vector<int>{3}));
+
+  // Segment 1 sees the same pose as keyframe 1 of segment 0 but has its own, separate map:
+  // keyframe 3 seeded all its points although segment 0's map covers that view.
+  EXPECT_EQ(mapper.Map(1).size(), static_cast<int>(ImagePoints(*NoiseImage(3)).size()));
+  // Updates name their segment: keyframe 3 is unknown in segment 0.
+  odometry::WindowUpdateEvent wrong;
+  wrong.segment = 0;
+  wrong.keyframes.push_back({3, Pose(2.0), {}});
+  mapper.Handle(wrong);
+  EXPECT_TRUE(mapper.KeyframeInfo(1, 3)->world_from_cam.matrix().isApprox(Pose(0.0).matrix(), 0.0));
+  EXPECT_EQ(mapper.stats().unknown_keyframe_events, 1);
+
+  // Segment 0 is closed: its keyframes take pose updates but seed no more, even where
+  // its map is empty.
+  const int closed_size = mapper.Map(0).size();
+  odometry::WindowUpdateEvent late;
+  late.keyframes.push_back({2, Pose(5.0, 1.5), ImagePoints(*NoiseImage(2))});
+  mapper.Handle(late);
+  EXPECT_EQ(mapper.Map(0).size(), closed_size);
+  EXPECT_TRUE(
+      mapper.KeyframeInfo(0, 2)->world_from_cam.matrix().isApprox(Pose(5.0, 1.5).matrix(), 0.0));
+  EXPECT_TRUE(mapper.KeyframeInfo(0, 2)->final);
+
+  mapper.Handle(Keyframe(4, 1, Pose(0.3)));
+  mapper.Handle(Keyframe(5, 1, Pose(0.6)));
+  EXPECT_EQ(mapper.output_segment(), 1);
+  EXPECT_EQ(mapper.stats().segments, 2);
+  EXPECT_EQ(mapper.stats().keyframes, 5);
+
+  const ImageRgb8 render0 = mapper.Render(0, Pose(0.0));
+  const ImageRgb8 render1 = mapper.Render(1, Pose(0.0));
+  EXPECT_EQ(render0.width(), kWidth);
+  EXPECT_NE(std::vector<std::uint8_t>(render0.data(), render0.data() + render0.num_values()),
+            std::vector<std::uint8_t>(render1.data(), render1.data() + render1.num_values()));
+  const ImageRgb8 nothing = mapper.Render(7, Pose(0.0));  // no such segment: background
+  for (std::size_t k = 0; k < nothing.num_values(); ++k) ASSERT_EQ(nothing.data()[k], 0);
+  EXPECT_TRUE(mapper.TrainStep(0));
+  EXPECT_EQ(mapper.last_step().segment, 0);
+  EXPECT_FALSE(mapper.TrainStep(7));
+}
+
+struct MapperRun {
+  splat::Gaussians seeded;     // the map before any training
+  splat::Gaussians trained;    // after the run
+  std::vector<int> keyframes;  // drawn by every step
+  std::vector<int> levels;
+  std::vector<int> sizes;  // Gaussians after every step
+};
+
+// Three keyframes, 15 steps after each (interleaved = true: seeding then sees the trained
+// map), or all three first and then 45 steps.
+MapperRun RunMapper(std::uint64_t seed, int densify_interval, bool interleaved) {
+  MapperOptions options = TestOptions();
+  options.seed = seed;
+  options.trainer.densification.interval = densify_interval;
+  options.trainer.render.num_threads = 2;
+  Mapper mapper(options, TestCamera());
+  Mapper seeding_only(options, TestCamera());
+  MapperRun run;
+  auto train = [&](int steps) {
+    for (int i = 0; i < steps; ++i) {
+      mapper.TrainStep();
+      run.keyframes.push_back(mapper.last_step().keyframe_id);
+      run.levels.push_back(mapper.last_step().level);
+      run.sizes.push_back(mapper.last_step().num_gaussians);
+    }
+  };
+  for (int id = 1; id <= 3; ++id) {
+    const odometry::KeyframeEvent event = Keyframe(id, 0, Pose(0.2 * id, 0.05 * id));
+    mapper.Handle(event);
+    seeding_only.Handle(event);
+    if (interleaved) train(15);
+  }
+  if (!interleaved) train(45);
+  run.seeded = seeding_only.FinalMap();
+  run.trained = mapper.FinalMap();
+  return run;
+}
+
+TEST(Mapper, SameEventsAndSeedGiveTheSameRun) {
+  const MapperRun a = RunMapper(5, 20, true);  // densification inside the run
+  const MapperRun b = RunMapper(5, 20, true);
+  EXPECT_EQ(a.keyframes, b.keyframes);
+  EXPECT_EQ(a.levels, b.levels);
+  EXPECT_EQ(a.seeded.position, b.seeded.position);
+  EXPECT_EQ(a.seeded.log_scale, b.seeded.log_scale);
+  EXPECT_EQ(a.seeded.color, b.seeded.color);
+  const MapperRun c = RunMapper(6, 20, true);
+  EXPECT_NE(a.keyframes, c.keyframes);
+}
+
+TEST(Mapper, SameEventsAndSeedGiveTheSameTrainedMap) {
+  // Bit for bit, with seeding interleaved with training and densification inside the run
+  // (splat::Adam uses the exact square root, so nothing depends on heap addresses).
+  for (const bool interleaved : {false, true}) {
+    const MapperRun a = RunMapper(5, interleaved ? 20 : 1000000, interleaved);
+    const MapperRun b = RunMapper(5, interleaved ? 20 : 1000000, interleaved);
+    EXPECT_EQ(a.keyframes, b.keyframes);
+    EXPECT_EQ(a.sizes, b.sizes);
+    ASSERT_EQ(a.trained.size(), b.trained.size());
+    EXPECT_EQ(a.trained.position, b.trained.position);
+    EXPECT_EQ(a.trained.log_scale, b.trained.log_scale);
+    EXPECT_EQ(a.trained.rotation, b.trained.rotation);
+    EXPECT_EQ(a.trained.opacity_logit, b.trained.opacity_logit);
+    EXPECT_EQ(a.trained.color, b.trained.color);
+  }
+}
+
+TEST(Mapper, BadKeyframesAndCamerasAreInputErrors) {
+  Mapper mapper(TestOptions(), TestCamera());
+  odometry::KeyframeEvent no_image = Keyframe(1, 0, Pose(0.0));
+  no_image.rgb = nullptr;
+  EXPECT_THROW(mapper.Handle(no_image), InputError);
+  odometry::KeyframeEvent wrong_size = Keyframe(1, 0, Pose(0.0));
+  wrong_size.rgb = std::make_shared<const ImageRgb8>(kWidth / 2, kHeight);
+  EXPECT_THROW(mapper.Handle(wrong_size), InputError);
+  EXPECT_EQ(mapper.num_keyframes(), 0);
+
+  PinholeCamera tiny = TestCamera();
+  tiny.width = 3;
+  EXPECT_THROW(Mapper(TestOptions(), tiny), InputError);
+  MapperOptions bad = TestOptions();
+  bad.seeding.render_level = 9;
+  EXPECT_THROW(Mapper(bad, TestCamera()), InputError);
+}
+
+}  // namespace
+}  // namespace mgso::mapping
