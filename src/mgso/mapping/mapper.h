@@ -13,9 +13,8 @@
 // Threads: single-threaded, not thread-safe. The class is owned by the mapping thread,
 // which calls Handle() for each event it dequeues and TrainStep() in between; the data-
 // parallel stages inside (projection, rasterizer, loss) use the renderer's own pools.
-// Deterministic: the same events, options and seed give the same keyframe order, levels
-// and seeded Gaussians bit for bit, and the same trained map up to splat::Adam's last bits
-// (its vectorized sqrt depends on array alignment; docs/mapping.md, "Determinism").
+// Deterministic: the same events, options and seed give the same keyframe order, levels,
+// seeded Gaussians and trained map bit for bit (docs/mapping.md, "Determinism").
 
 #include <map>
 #include <memory>

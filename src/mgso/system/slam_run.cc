@@ -44,6 +44,18 @@ struct ReaderCounts {
   std::atomic<int> unreadable{0};
 };
 
+// What the mapping thread publishes for the tracker's progress line (the mapper itself
+// belongs to the mapping thread alone).
+struct MapperProgress {
+  std::atomic<int> iterations{0};
+  std::atomic<int> gaussians{0};
+
+  void Publish(const mapping::Mapper& mapper) {
+    iterations.store(mapper.iterations(), std::memory_order_relaxed);
+    gaussians.store(mapper.num_gaussians(), std::memory_order_relaxed);
+  }
+};
+
 // Reads frames [first, end) by step and prepares them (undistortion, pyramid); `deliver`
 // takes each one, at its time in real-time mode, and returns false to stop. Unreadable
 // frames are reported and skipped.
@@ -110,12 +122,16 @@ class FrameReader {
 // The mapping thread's body: events as they come, one training iteration in between, then
 // the final iterations.
 void RunMapper(mapping::Mapper& mapper, BoundedQueue<odometry::OdometryEvent>& events,
-               const SlamConfig& config, const SlamRunOptions& options, int* final_iterations) {
+               const SlamConfig& config, const SlamRunOptions& options, MapperProgress& progress,
+               int* final_iterations) {
   using namespace std::chrono_literals;
   for (;;) {
     while (std::optional<odometry::OdometryEvent> event = events.TryPop()) mapper.Handle(*event);
     if (events.closed() && events.size() == 0) break;  // the tracker has finished
-    if (mapper.TrainStep()) continue;
+    if (mapper.TrainStep()) {
+      progress.Publish(mapper);
+      continue;
+    }
     // Nothing to train on yet: wait for the next event.
     if (std::optional<odometry::OdometryEvent> event = events.PopFor(20ms)) mapper.Handle(*event);
   }
@@ -127,10 +143,10 @@ void RunMapper(mapping::Mapper& mapper, BoundedQueue<odometry::OdometryEvent>& e
 
 #pragma GCC diagnostic pop
 
-std::string ProgressText(const odometry::Odometry& odometry, const mapping::Mapper& mapper,
+std::string ProgressText(const odometry::Odometry& odometry, const MapperProgress& mapper,
                          int dropped, double mapping_rate) {
   const odometry::OdometryStats s = odometry.stats();
-  return "kf " + std::to_string(s.keyframes) + " | " + std::to_string(mapper.num_gaussians()) +
+  return "kf " + std::to_string(s.keyframes) + " | " + std::to_string(mapper.gaussians.load()) +
          " gauss | map " + std::to_string(static_cast<int>(std::lround(mapping_rate))) +
          " it/s | dropped " + std::to_string(dropped);
 }
@@ -172,6 +188,7 @@ SlamRunResult RunSlam(io::Dataset& dataset, const SlamConfig& config, const Slam
   BoundedQueue<odometry::OdometryEvent> events(static_cast<std::size_t>(config.run.event_queue));
 
   SlamRunResult result;
+  MapperProgress mapper_progress;
   std::vector<odometry::OdometryEvent> out;
   auto dispatch = [&] {
     for (odometry::OdometryEvent& event : out) {
@@ -196,11 +213,13 @@ SlamRunResult RunSlam(io::Dataset& dataset, const SlamConfig& config, const Slam
     ++result.frames_tracked_in;
     if (options.deterministic) {
       for (int k = 0; k < config.run.iterations_per_frame; ++k) mapper.TrainStep();
+      mapper_progress.Publish(mapper);
     }
     if (progress != nullptr) {
-      const double rate = mapper.iterations() / std::max(1e-3, stream.ElapsedSeconds());
+      const double rate =
+          mapper_progress.iterations.load() / std::max(1e-3, stream.ElapsedSeconds());
       progress->Update(result.frames_tracked_in,
-                       ProgressText(odometry, mapper, counts.dropped.load(), rate));
+                       ProgressText(odometry, mapper_progress, counts.dropped.load(), rate));
     }
     return true;
   };
@@ -226,7 +245,7 @@ SlamRunResult RunSlam(io::Dataset& dataset, const SlamConfig& config, const Slam
     std::jthread mapper_thread([&] {
       LowerThisThreadsPriority();
       try {
-        RunMapper(mapper, events, config, options, &result.final_iterations);
+        RunMapper(mapper, events, config, options, mapper_progress, &result.final_iterations);
       } catch (...) {
         mapper_error = std::current_exception();
       }
