@@ -8,10 +8,9 @@
 #include <optional>
 #include <thread>
 
+#include <spdlog/spdlog.h>
 #include <sys/resource.h>
 #include <unistd.h>
-
-#include <spdlog/spdlog.h>
 
 #include "mgso/densify/keyframe_densifier.h"
 #include "mgso/odometry/frame_preparer.h"
