@@ -69,11 +69,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
   metrics["max_ms_per_frame"] = result.max_frame_ms;
   metrics["wall_s"] = result.wall_s;
   metrics["deterministic"] = args.deterministic;
-  nlohmann::json timing;
-  for (const auto& [name, entry] : result.timing.entries()) {
-    timing[name] = {{"count", entry.count}, {"mean_ms", entry.MeanMs()}, {"max_ms", entry.max_ms}};
-  }
-  metrics["timing"] = timing;
+  metrics["timing"] = system::TimingJson(result.timing);
   system::AddTrajectoryMetrics(result.trajectory, dataset->ground_truth(),
                                config.dataset.gt_tolerance_s, &metrics);
   io::WriteTextFileAtomic(out / "metrics.json", metrics.dump(2) + "\n");

@@ -121,14 +121,6 @@ nlohmann::json EvaluateMap(io::Dataset& dataset, const system::SlamConfig& confi
   return out;
 }
 
-nlohmann::json TimingJson(const TimingStats& timing) {
-  nlohmann::json out;
-  for (const auto& [name, entry] : timing.entries()) {
-    out[name] = {{"count", entry.count}, {"mean_ms", entry.MeanMs()}, {"max_ms", entry.max_ms}};
-  }
-  return out;
-}
-
 int RunRunCommand(const RunArgs& args) {
   system::SlamConfig config;
   if (!args.config_file.empty()) io::LoadOptionsYaml(args.config_file, config);
@@ -201,8 +193,8 @@ int RunRunCommand(const RunArgs& args) {
                         {"split", ms.split},
                         {"pruned", ms.pruned},
                         {"iterations_per_level", ms.iterations_per_level}};
-  metrics["timing"] = {{"odometry", TimingJson(result.odometry_timing)},
-                       {"mapping", TimingJson(result.mapper_timing)}};
+  metrics["timing"] = {{"odometry", system::TimingJson(result.odometry_timing)},
+                       {"mapping", system::TimingJson(result.mapper_timing)}};
   system::AddTrajectoryMetrics(result.trajectory, dataset->ground_truth(),
                                config.system.dataset.gt_tolerance_s, &metrics);
   metrics["render_eval"] = EvaluateMap(*dataset, config, result, out / "renders");

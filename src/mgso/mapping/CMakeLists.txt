@@ -4,8 +4,7 @@
 # no odometry code.
 mgso_add_library(NAME mapping
   SRCS mapper_options.cc keyframe_sampler.cc pyramid_schedule.cc seeding.cc mapper.cc
-  DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::splat
-  PRIVATE_DEPS nanoflann::nanoflann)
+  DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::splat)
 
 mgso_add_test(NAME mapping
   SRCS keyframe_sampler_test.cc pyramid_schedule_test.cc mapper_options_test.cc

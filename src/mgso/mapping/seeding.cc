@@ -4,8 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include <nanoflann.hpp>
-
+#include "mgso/splat/initialization.h"
 #include "mgso/splat/view.h"
 #include "mgso/util/timer.h"
 
@@ -16,56 +15,7 @@ int NearestIndex(float coordinate, int size) {
   return std::clamp(static_cast<int>(std::lround(coordinate)), 0, size - 1);
 }
 
-struct PointCloud {
-  const std::vector<Vec3f>* points;
-  std::size_t kdtree_get_point_count() const { return points->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const {
-    return (*points)[i][static_cast<Eigen::Index>(dim)];
-  }
-  template <class BBox>
-  bool kdtree_get_bbox(BBox& /*box*/) const {
-    return false;
-  }
-};
-using PointTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointCloud>, PointCloud,
-                                        3, std::uint32_t>;
-
 }  // namespace
-
-// GCC 12 reports a null dereference inside nanoflann's index construction (an inlined
-// std::vector::resize), a known false positive of -Wnull-dereference.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wnull-dereference"
-#endif
-std::vector<float> NeighbourScalesOf(const std::vector<Vec3f>& points,
-                                     const std::vector<int>& query, int k, float fallback) {
-  std::vector<float> scales(query.size(), fallback);
-  if (points.size() < 2 || query.empty()) return scales;
-  const PointCloud cloud{&points};
-  PointTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  const std::size_t wanted = std::min<std::size_t>(static_cast<std::size_t>(k) + 1, points.size());
-  std::vector<std::uint32_t> index(wanted);
-  std::vector<float> distance2(wanted);
-  for (std::size_t q = 0; q < query.size(); ++q) {
-    const auto self = static_cast<std::uint32_t>(query[q]);
-    const std::size_t found =
-        tree.knnSearch(points[self].data(), wanted, index.data(), distance2.data());
-    double sum = 0.0;
-    int count = 0;
-    for (std::size_t j = 0; j < found && count < k; ++j) {
-      if (index[j] == self) continue;
-      sum += double{distance2[j]};
-      ++count;
-    }
-    if (count > 0) scales[q] = static_cast<float>(std::sqrt(sum / count));
-  }
-  return scales;
-}
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
 
 Vec3d PointInWorld(const SE3d& world_from_cam, const PinholeCamera& camera,
                    const odometry::KeyframePoint& point) {
@@ -107,7 +57,7 @@ splat::Gaussians Seeder::MakeGaussians(const std::vector<Vec3f>& positions,
   // few points seeded now), identity rotation, the initial opacity, f_dc = (rgb − 0.5)/C0.
   const splat::InitializationOptions& init = options_.gaussians;
   const std::vector<float> scales =
-      NeighbourScalesOf(positions, seeded, init.neighbours, init.min_scale);
+      splat::NeighbourScales(positions, init.neighbours, init.min_scale, &seeded);
   const int n = static_cast<int>(seeded.size());
   splat::Gaussians g = splat::Gaussians::Zeros(n, init.sh_degree);
   const float opacity_logit = std::log(init.initial_opacity / (1.0f - init.initial_opacity));

@@ -43,25 +43,28 @@ void InitializationOptions::Validate() const {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wnull-dereference"
 #endif
-std::vector<float> NeighbourScales(const std::vector<Vec3f>& positions, int k, float fallback) {
-  std::vector<float> scales(positions.size(), fallback);
-  if (positions.size() < 2) return scales;
+std::vector<float> NeighbourScales(const std::vector<Vec3f>& positions, int k, float fallback,
+                                   const std::vector<int>* query) {
+  const std::size_t n = query != nullptr ? query->size() : positions.size();
+  std::vector<float> scales(n, fallback);
+  if (positions.size() < 2 || n == 0) return scales;
   const PointCloud cloud{&positions};
   PointTree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   const auto wanted = static_cast<std::size_t>(std::min<std::size_t>(k + 1, positions.size()));
   std::vector<std::uint32_t> index(wanted);
   std::vector<float> distance2(wanted);
-  for (std::size_t i = 0; i < positions.size(); ++i) {
+  for (std::size_t q = 0; q < n; ++q) {
+    const auto self = static_cast<std::uint32_t>(query != nullptr ? (*query)[q] : q);
     const std::size_t found =
-        tree.knnSearch(positions[i].data(), wanted, index.data(), distance2.data());
+        tree.knnSearch(positions[self].data(), wanted, index.data(), distance2.data());
     double sum = 0.0;
     int count = 0;
-    for (std::size_t j = 0; j < found; ++j) {
-      if (index[j] == i) continue;  // the point itself
+    for (std::size_t j = 0; j < found && count < k; ++j) {
+      if (index[j] == self) continue;  // the point itself
       sum += double{distance2[j]};
-      if (++count == k) break;
+      ++count;
     }
-    if (count > 0) scales[i] = static_cast<float>(std::sqrt(sum / count));
+    if (count > 0) scales[q] = static_cast<float>(std::sqrt(sum / count));
   }
   return scales;
 }

@@ -35,7 +35,9 @@ Gaussians GaussiansFromPoints(const std::vector<Vec3f>& positions, const std::ve
                               const InitializationOptions& options = {});
 
 // √ of the mean squared distance of each point to its k nearest other points (k-d tree);
-// points with no neighbour get `fallback`.
-std::vector<float> NeighbourScales(const std::vector<Vec3f>& positions, int k, float fallback);
+// points with no neighbour get `fallback`. With `query`, only for positions[query[i]] (the
+// neighbours are still searched among all positions), in that order.
+std::vector<float> NeighbourScales(const std::vector<Vec3f>& positions, int k, float fallback,
+                                   const std::vector<int>* query = nullptr);
 
 }  // namespace mgso::splat

@@ -40,6 +40,12 @@ TEST(NeighbourScales, MeanOfTheSquaredDistances) {
   const std::vector<float> scales = NeighbourScales(points, 3, 1e-7f);
   EXPECT_NEAR(scales[0], std::sqrt(14.0f / 3.0f), 1e-5f);
   EXPECT_EQ(NeighbourScales({{1, 2, 3}}, 3, 0.5f)[0], 0.5f);  // no neighbour: the fallback
+  // A query subset: the same scales, neighbours still searched among all points.
+  const std::vector<int> query = {4, 0};
+  const std::vector<float> some = NeighbourScales(points, 3, 1e-7f, &query);
+  ASSERT_EQ(some.size(), 2u);
+  EXPECT_EQ(some[0], scales[4]);
+  EXPECT_EQ(some[1], scales[0]);
 }
 
 TEST(GaussiansFromPoints, CapsAndFloorsTheScale) {

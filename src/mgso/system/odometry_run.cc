@@ -98,6 +98,14 @@ OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, 
   return result;
 }
 
+nlohmann::json TimingJson(const TimingStats& timing) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [name, entry] : timing.entries()) {
+    out[name] = {{"count", entry.count}, {"mean_ms", entry.MeanMs()}, {"max_ms", entry.max_ms}};
+  }
+  return out;
+}
+
 std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntry>& entries) {
   std::ostringstream out;
   out << "# timestamp tx ty tz qx qy qz qw (world_from_cam; each segment has its own world "

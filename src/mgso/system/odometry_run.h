@@ -48,6 +48,9 @@ OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, 
 // new segment (own world frame and scale) begins.
 std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntry>& entries);
 
+// {name: {count, mean_ms, max_ms}} for metrics.json.
+nlohmann::json TimingJson(const TimingStats& timing);
+
 // ATE after Sim3 alignment per segment (each segment has its own scale), combined over all
 // associated frames; adds ate_* fields to `metrics`. Nothing is added without ground truth.
 void AddTrajectoryMetrics(const std::vector<odometry::TrajectoryEntry>& trajectory,
