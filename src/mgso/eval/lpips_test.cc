@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/image/convert.h"
+#include "mgso/testing/expect_error.h"
 #include "mgso/testing/temp_dir.h"
 #include "mgso/util/error.h"
 #include "mgso/util/thread_pool.h"
@@ -15,19 +16,7 @@
 namespace mgso::eval {
 namespace {
 
-void ExpectInputError(const std::function<void()>& action,
-                      std::initializer_list<std::string> parts) {
-  try {
-    action();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos)
-          << "message '" << message << "' lacks '" << part << "'";
-    }
-  }
-}
+using testing::ExpectInputError;
 
 // ---------------------------------------------------------------------------------------------
 // An independent naive LPIPS in double: direct convolution loops, the layer sequence of

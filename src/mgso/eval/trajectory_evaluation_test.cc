@@ -7,25 +7,14 @@
 #include <gtest/gtest.h>
 
 #include "mgso/io/trajectory.h"
+#include "mgso/testing/expect_error.h"
 #include "mgso/testing/temp_dir.h"
 #include "mgso/util/error.h"
 
 namespace mgso::eval {
 namespace {
 
-void ExpectInputError(const std::function<void()>& action,
-                      std::initializer_list<std::string> parts) {
-  try {
-    action();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos)
-          << "message '" << message << "' lacks '" << part << "'";
-    }
-  }
-}
+using testing::ExpectInputError;
 
 std::vector<io::TimedPose> Truth(int n) {
   std::vector<io::TimedPose> poses;

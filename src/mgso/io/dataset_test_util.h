@@ -13,9 +13,12 @@
 #include "mgso/geometry/quaternion.h"
 #include "mgso/geometry/se3.h"
 #include "mgso/image/image_io.h"
+#include "mgso/testing/expect_error.h"
 #include "mgso/util/error.h"
 
 namespace mgso::io::testing {
+
+using mgso::testing::ExpectInputError;
 
 // Colour image whose pixels encode the frame number, so a test can tell frames apart.
 inline ImageRgb8 PatternImage(int width, int height, int frame) {
@@ -41,21 +44,6 @@ inline std::string PinholeCameraText(int width, int height, double f = 30.0) {
          std::to_string((width - 1) / 2.0) + " " + std::to_string((height - 1) / 2.0) + " 0\n" +
          std::to_string(width) + " " + std::to_string(height) + "\nnone\n" + std::to_string(width) +
          " " + std::to_string(height) + "\n";
-}
-
-// Runs `action`, expecting an InputError whose message contains every one of `parts`.
-inline void ExpectInputError(const std::function<void()>& action,
-                             std::initializer_list<std::string> parts) {
-  try {
-    action();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    for (const std::string& part : parts) {
-      EXPECT_NE(message.find(part), std::string::npos)
-          << "message '" << message << "' lacks '" << part << "'";
-    }
-  }
 }
 
 // A distinct, non-trivial pose for each k.

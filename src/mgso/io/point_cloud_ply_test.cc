@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "mgso/io/config.h"
+#include "mgso/testing/expect_error.h"
+#include "mgso/testing/temp_dir.h"
 #include "mgso/util/error.h"
 
 namespace mgso::io {
@@ -16,15 +18,8 @@ namespace fs = std::filesystem;
 
 class PointCloudPlyTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("mgso_ply_test_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  mgso::testing::ScopedTempDir temp_;
+  const fs::path dir_ = temp_.path();
 };
 
 std::vector<CloudPoint> SamplePoints() {
@@ -82,15 +77,9 @@ TEST_F(PointCloudPlyTest, ReadsAsciiWithOtherPropertyOrder) {
   EXPECT_EQ(read[1].keyframe, -1);  // absent properties keep their defaults
 }
 
-void ExpectInputError(const fs::path& path, const std::string& fragment) {
-  try {
-    ReadPointCloudPly(path);
-    ADD_FAILURE() << path << " was accepted";
-  } catch (const InputError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find(path.string()), std::string::npos) << message;
-    EXPECT_NE(message.find(fragment), std::string::npos) << message;
-  }
+// The reader's InputError names the file and the problem.
+void ExpectInputError(const fs::path& path, const std::string& problem) {
+  mgso::testing::ExpectInputError([&] { ReadPointCloudPly(path); }, {path.string(), problem});
 }
 
 TEST_F(PointCloudPlyTest, MalformedFilesNameTheFileAndTheProblem) {

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/io/config.h"
+#include "mgso/testing/expect_error.h"
 #include "mgso/testing/temp_dir.h"
 #include "mgso/util/error.h"
 #include "mgso/util/random.h"
@@ -85,15 +86,9 @@ void Put(std::string* out, T value) {
   out->append(reinterpret_cast<const char*>(&value), sizeof(T));
 }
 
+// The reader's InputError names the file and the problem.
 void ExpectInputErrorNamingFile(const fs::path& path, const std::string& problem) {
-  try {
-    ReadSplatPly(path);
-    FAIL() << "no error for " << path;
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
-    EXPECT_NE(what.find(problem), std::string::npos) << what;
-  }
+  mgso::testing::ExpectInputError([&] { ReadSplatPly(path); }, {path.string(), problem});
 }
 
 class SplatPlyTest : public ::testing::Test {
