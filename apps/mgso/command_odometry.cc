@@ -16,6 +16,7 @@
 #include "mgso/system/odometry_run.h"
 
 #include "apps/mgso/commands.h"
+#include "apps/mgso/config_args.h"
 
 namespace mgso::app {
 namespace {
@@ -23,19 +24,13 @@ namespace {
 struct OdometryArgs {
   std::string dataset;
   std::string output = "out/odometry";
-  std::string format;
-  std::string calibration;
-  std::string config_file;
-  std::vector<std::string> overrides;
+  ConfigArgs config;
   bool deterministic = false;
 };
 
 int RunOdometryCommand(const OdometryArgs& args) {
   system::SystemConfig config;
-  if (!args.config_file.empty()) io::LoadOptionsYaml(args.config_file, config);
-  ApplyOverrides(config, args.overrides);
-  if (!args.format.empty()) config.dataset.format = args.format;
-  if (!args.calibration.empty()) config.dataset.calibration = args.calibration;
+  LoadConfig(args.config, config, config.dataset);
   config.Validate();
 
   auto dataset = io::OpenDataset(args.dataset, config.dataset);
@@ -96,12 +91,7 @@ Command RegisterOdometryCommand(CLI::App& app) {
                          "keyframes, points, metrics");
   sub->add_option("dataset", args->dataset, "dataset folder or video file")->required();
   sub->add_option("--output,-o", args->output, "output folder")->capture_default_str();
-  sub->add_option("--format", args->format,
-                  "force the dataset format (tum, euroc, replica, dso, video, camera)");
-  sub->add_option("--calib", args->calibration, "DSO camera.txt overriding the dataset's");
-  sub->add_option("--config", args->config_file, "YAML configuration file");
-  sub->add_option("--set", args->overrides, "override one option, key=value (repeatable)")
-      ->allow_extra_args(false);
+  AddConfigOptions(sub, &args->config);
   sub->add_flag("--deterministic", args->deterministic,
                 "tracking and window optimization in one thread, fixed seeds: "
                 "results repeat bit for bit");

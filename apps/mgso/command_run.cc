@@ -27,6 +27,7 @@
 #include "mgso/system/slam_run.h"
 
 #include "apps/mgso/commands.h"
+#include "apps/mgso/config_args.h"
 
 namespace mgso::app {
 namespace {
@@ -55,10 +56,7 @@ class InterruptScope {
 struct RunArgs {
   std::string dataset;
   std::string output = "out/run";
-  std::string format;
-  std::string calibration;
-  std::string config_file;
-  std::vector<std::string> overrides;
+  ConfigArgs config;
   std::optional<bool> realtime;
   std::optional<int> final_iterations;
   double fps = 0.0;
@@ -123,10 +121,7 @@ nlohmann::json EvaluateMap(io::Dataset& dataset, const system::SlamConfig& confi
 
 int RunRunCommand(const RunArgs& args) {
   system::SlamConfig config;
-  if (!args.config_file.empty()) io::LoadOptionsYaml(args.config_file, config);
-  ApplyOverrides(config, args.overrides);
-  if (!args.format.empty()) config.system.dataset.format = args.format;
-  if (!args.calibration.empty()) config.system.dataset.calibration = args.calibration;
+  LoadConfig(args.config, config, config.system.dataset);
   if (args.final_iterations) config.run.final_iterations = *args.final_iterations;
   config.Validate();
 
@@ -232,12 +227,7 @@ Command RegisterRunCommand(CLI::App& app) {
       "run", "The MGSO system: tracking and online 3DGS mapping; trajectory, map, points, metrics");
   sub->add_option("dataset", args->dataset, "dataset folder or video file")->required();
   sub->add_option("--output,-o", args->output, "output folder")->capture_default_str();
-  sub->add_option("--format", args->format,
-                  "force the dataset format (tum, euroc, replica, dso, video, camera)");
-  sub->add_option("--calib", args->calibration, "DSO camera.txt overriding the dataset's");
-  sub->add_option("--config", args->config_file, "YAML configuration file");
-  sub->add_option("--set", args->overrides, "override one option, key=value (repeatable)")
-      ->allow_extra_args(false);
+  AddConfigOptions(sub, &args->config);
   sub->add_flag(
       "--realtime,!--no-realtime", args->realtime,
       "feed frames at the dataset's rate by the wall clock, skipping (and counting) those the "

@@ -17,6 +17,7 @@
 #include "mgso/system/train_run.h"
 
 #include "apps/mgso/commands.h"
+#include "apps/mgso/config_args.h"
 
 namespace mgso::app {
 namespace {
@@ -24,10 +25,7 @@ namespace {
 struct TrainArgs {
   std::string dataset;
   std::string output;
-  std::string format;
-  std::string calibration;
-  std::string config_file;
-  std::vector<std::string> overrides;
+  ConfigArgs config;
   std::optional<int> iterations;
   std::optional<std::string> init;
   std::optional<double> scale;
@@ -91,10 +89,7 @@ nlohmann::json Metrics(const TrainArgs& args, const system::TrainConfig& config,
 
 int RunTrainCommand(const TrainArgs& args) {
   system::TrainConfig config;
-  if (!args.config_file.empty()) io::LoadOptionsYaml(args.config_file, config);
-  ApplyOverrides(config, args.overrides);
-  if (!args.format.empty()) config.dataset.format = args.format;
-  if (!args.calibration.empty()) config.dataset.calibration = args.calibration;
+  LoadConfig(args.config, config, config.dataset);
   if (args.iterations) config.iterations = *args.iterations;
   if (args.init) config.init = *args.init;
   if (args.scale) config.scale = *args.scale;
@@ -147,11 +142,7 @@ Command RegisterTrainCommand(CLI::App& app) {
   sub->add_option("--scale", args->scale, "image scale 1/n, e.g. 0.5 (default 1)");
   sub->add_option("--eval-every", args->eval_every,
                   "hold out every K-th frame for evaluation (default 8; 0: none)");
-  sub->add_option("--format", args->format, "force the dataset format");
-  sub->add_option("--calib", args->calibration, "DSO camera.txt overriding the dataset's");
-  sub->add_option("--config", args->config_file, "YAML configuration file");
-  sub->add_option("--set", args->overrides, "override one option, key=value (repeatable)")
-      ->allow_extra_args(false);
+  AddConfigOptions(sub, &args->config);
   return {sub, [args] { return RunTrainCommand(*args); }};
 }
 
