@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mgso/image/depth_map.h"
 #include "mgso/odometry/odometry_test_util.h"
 #include "mgso/odometry/pixel_selector.h"
 #include "mgso/util/error.h"
@@ -18,7 +19,6 @@
 namespace mgso::densify {
 namespace {
 
-using odometry::testing::OnDepthEdge;
 using odometry::testing::SyntheticScene;
 using odometry::testing::SyntheticView;
 
@@ -45,21 +45,6 @@ SceneCase MakeSceneCase(const std::string& scene) {
   return c;
 }
 
-// Planar neighbourhood: no depth edge in the 5×5 window and the inverse depth (affine in
-// pixel coordinates on a plane) has vanishing second differences across it.
-bool IsPlanar(const ImageF& depth, int x, int y) {
-  if (OnDepthEdge(depth, x, y)) return false;
-  const float id = 1.0f / depth(x, y);
-  for (int k = -2; k <= 2; ++k) {
-    const float ddx =
-        1.0f / depth(x - 2, y + k) + 1.0f / depth(x + 2, y + k) - 2.0f / depth(x, y + k);
-    const float ddy =
-        1.0f / depth(x + k, y - 2) + 1.0f / depth(x + k, y + 2) - 2.0f / depth(x + k, y);
-    if (std::abs(ddx) > 1e-3f * id || std::abs(ddy) > 1e-3f * id) return false;
-  }
-  return true;
-}
-
 double Median(std::vector<double> values) {
   if (values.empty()) return NAN;
   std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
@@ -74,7 +59,7 @@ double MedianPlanarDepthError(const std::vector<InterpolatedPoint>& fill, const 
   for (const InterpolatedPoint& p : fill) {
     const int x = static_cast<int>(p.u);
     const int y = static_cast<int>(p.v);
-    if (!IsPlanar(depth, x, y)) continue;
+    if (!OnDepthPlane(depth, x, y)) continue;
     const double z = depth(x, y);
     errors.push_back(std::abs(1.0 / static_cast<double>(p.idepth) - z) / z);
   }

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/densify/keyframe_densifier.h"
+#include "mgso/image/depth_map.h"
 #include "mgso/odometry/odometry_test_util.h"
 #include "mgso/util/error.h"
 
@@ -17,7 +18,7 @@ namespace {
 
 using odometry::Keyframe;
 using odometry::KeyframePoint;
-using odometry::testing::OnDepthEdge;
+
 using odometry::testing::SyntheticScene;
 using odometry::testing::SyntheticView;
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "mgso/image/depth_map.h"
 #include "mgso/odometry/odometry_events.h"
 #include "mgso/synth/sequence.h"
 #include "mgso/synth/synth_test_util.h"
@@ -47,18 +48,7 @@ inline SyntheticSequence MakeSyntheticSequence(int count, int step, int width = 
   return sequence;
 }
 
-// True where the depth varies by more than 3 % within the 5×5 neighbourhood (occlusion
-// edges: the pixel mixes two surfaces).
-inline bool OnDepthEdge(const ImageF& depth, int x, int y) {
-  const float z = depth(x, y);
-  for (int dy = -2; dy <= 2; ++dy) {
-    for (int dx = -2; dx <= 2; ++dx) {
-      if (!depth.InBounds(x + dx, y + dy)) return true;
-      if (std::abs(depth(x + dx, y + dy) - z) > 0.03f * z) return true;
-    }
-  }
-  return false;
-}
+using mgso::OnDepthEdge;  // image/depth_map.h
 
 // Points on a grid of `stride` pixels (offset by `offset`) with their true inverse depth
 // and colour, leaving out occlusion edges: an odometry's keyframe points without error.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mgso/image/convert.h"
+#include "mgso/image/depth_map.h"
 #include "mgso/odometry/frame.h"
 #include "mgso/odometry/reference_depth.h"
 #include "mgso/synth/sequence.h"
@@ -76,18 +77,8 @@ inline ImageF SmoothTestImage(int width, int height, double phase) {
   return image;
 }
 
-// True when the depth varies by more than `tolerance` (relative) within the 5×5
-// neighbourhood: on an occlusion edge the anti-aliased colour mixes two surfaces and the
-// pixel-centre depth is ill-defined (and the tracker dilates depths to neighbours).
-inline bool OnDepthEdge(const ImageF& depth, int x, int y, float tolerance = 0.03f) {
-  const float z = depth(x, y);
-  for (int dy = -2; dy <= 2; ++dy)
-    for (int dx = -2; dx <= 2; ++dx) {
-      if (!depth.InBounds(x + dx, y + dy)) return true;
-      if (std::abs(depth(x + dx, y + dy) - z) > tolerance * z) return true;
-    }
-  return false;
-}
+// Occlusion edges of a rendered depth map (image/depth_map.h).
+using mgso::OnDepthEdge;
 
 // Reference points at the given pixels with their true inverse depth, leaving out pixels on
 // occlusion edges.

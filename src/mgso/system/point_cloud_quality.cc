@@ -4,44 +4,13 @@
 #include <cmath>
 #include <cstdio>
 
+#include "mgso/image/depth_map.h"
 #include "mgso/util/error.h"
 
 namespace mgso::system {
 namespace {
 
 constexpr int kCell = 16;
-
-bool OnDepthEdge(const ImageF& depth, int x, int y) {
-  const float z = depth(x, y);
-  for (int dy = -1; dy <= 1; ++dy) {
-    for (int dx = -1; dx <= 1; ++dx) {
-      const float n = depth(x + dx, y + dy);
-      if (!(n > 0.0f) || std::abs(n - z) > 0.03f * z) return true;
-    }
-  }
-  return false;
-}
-
-// Planar 5×5 neighbourhood: no depth edge, and the inverse depth (affine in the pixel
-// coordinates on a plane) has vanishing second differences.
-bool IsPlanar(const ImageF& depth, int x, int y) {
-  if (x < 4 || y < 4 || x >= depth.width() - 4 || y >= depth.height() - 4) return false;
-  for (int k = -2; k <= 2; ++k) {
-    if (OnDepthEdge(depth, x + k, y - 2) || OnDepthEdge(depth, x + k, y + 2) ||
-        OnDepthEdge(depth, x - 2, y + k) || OnDepthEdge(depth, x + 2, y + k)) {
-      return false;
-    }
-  }
-  const float id = 1.0f / depth(x, y);
-  for (int k = -2; k <= 2; ++k) {
-    const float ddx =
-        1.0f / depth(x - 2, y + k) + 1.0f / depth(x + 2, y + k) - 2.0f / depth(x, y + k);
-    const float ddy =
-        1.0f / depth(x + k, y - 2) + 1.0f / depth(x + k, y + 2) - 2.0f / depth(x + k, y);
-    if (std::abs(ddx) > 1e-3f * id || std::abs(ddy) > 1e-3f * id) return false;
-  }
-  return true;
-}
 
 double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
@@ -70,12 +39,12 @@ void PointCloudQualityAccumulator::Add(const odometry::KeyframeFinalEvent& event
     ++counts_[source];
     const int x = static_cast<int>(std::lround(p.u));
     const int y = static_cast<int>(std::lround(p.v));
-    if (x < 1 || y < 1 || x >= camera_.width - 1 || y >= camera_.height - 1) continue;
+    if (x < 0 || y < 0 || x >= camera_.width || y >= camera_.height) continue;
     occupied[static_cast<std::size_t>((y / kCell) * cells_x + x / kCell)] = true;
     const float z_true = true_depth(x, y);
     if (!(z_true > 0.0f) || OnDepthEdge(true_depth, x, y)) continue;
     samples_.push_back({1.0f / p.idepth, z_true, event.segment, event.keyframe_id,
-                        static_cast<std::uint8_t>(source), IsPlanar(true_depth, x, y)});
+                        static_cast<std::uint8_t>(source), OnDepthPlane(true_depth, x, y)});
   }
   coverage_sum_ += static_cast<double>(std::count(occupied.begin(), occupied.end(), true)) /
                    static_cast<double>(occupied.size());

@@ -12,11 +12,11 @@
 // - relative error of a point: |s·z − z_true| / z_true at its pixel, with s the segment's
 //   scale (the map's error), and the same with s the keyframe's own scale (the median over
 //   its active and marginalized points: the error of the keyframe's cloud in itself,
-//   without the odometry's scale drift along the sequence); points at pixels without ground truth
-//   (z_true ≤ 0) or on a depth edge (where the true depth is ill-defined, ±3 % across the 3×3
-//   neighbourhood) are not counted;
-// - planar: the 5×5 neighbourhood has no depth edge and the true inverse depth has
-//   vanishing second differences (< 0.1 % of it) across it;
+//   without the odometry's scale drift along the sequence); points at pixels without ground
+//   truth (z_true ≤ 0) or on a depth edge (image/depth_map.h OnDepthEdge: the true depth
+//   varies by more than 3 % in the 5×5 neighbourhood) are not counted;
+// - planar: OnDepthPlane (image/depth_map.h: no depth edge, vanishing second differences of
+//   the true inverse depth across the 5×5 neighbourhood);
 // - coverage of a keyframe: the share of 16×16 pixel cells holding at least one point of
 //   any source; reported as the mean over keyframes.
 
