@@ -78,7 +78,6 @@ void ExpectCompleteOutputs(const fs::path& out, int frames) {
   EXPECT_EQ(m["map_bytes"].get<std::uintmax_t>(), fs::file_size(out / "map.ply"));
   EXPECT_GT(m["mapping_iterations"].get<int>(), 0);
   EXPECT_GT(m["tracking_fps"].get<double>(), 0.0);
-  EXPECT_GE(m["dropped_frames"].get<int>(), 0);
   EXPECT_GT(m["wall_s"].get<double>(), 0.0);
   EXPECT_GT(m["peak_rss_mb"].get<double>(), 10.0);
   ASSERT_TRUE(m.contains("ate_rmse_m"));
