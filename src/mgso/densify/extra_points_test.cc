@@ -137,6 +137,49 @@ TEST_F(ExtraPointsTest, LeavesOutTheTrackingCandidates) {
             static_cast<int>(tracking.size()) / 3);
 }
 
+// Window updates re-send a keyframe's interpolation while its vertices barely change
+// (points.interpolation_refresh), re-triangulate when enough changed, and the final event
+// always re-triangulates.
+TEST_F(ExtraPointsTest, InterpolationIsReusedUntilTheVerticesChange) {
+  const auto kf = MakeKeyframe(0, 0);
+  std::vector<KeyframePoint> tracked;
+  odometry::PixelSelector selector;
+  for (const auto& p : selector.Select(kf->frame->pyramid, 800)) {
+    const float z = views_[0].depth(p.x, p.y);
+    if (!(z > 0.05f) || OnDepthEdge(views_[0].depth, p.x, p.y)) continue;
+    KeyframePoint point;
+    point.u = static_cast<float>(p.x);
+    point.v = static_cast<float>(p.y);
+    point.idepth = 1.0f / z;
+    tracked.push_back(point);
+  }
+  PointCloudOptions options;
+  options.delaunay.max_edge_px = 200.0;
+  KeyframeDensifier densifier(options, odometry::OdometryOptions{});
+  auto interpolated = [&](const std::vector<KeyframePoint>& input, bool final) {
+    std::vector<KeyframePoint> points = input;
+    densifier.AddPoints(*kf, final, &points);
+    std::vector<float> idepths;
+    for (const KeyframePoint& p : points) {
+      if (p.source == KeyframePoint::Source::kInterpolated) idepths.push_back(p.idepth);
+    }
+    return idepths;
+  };
+  const std::vector<float> first = interpolated(tracked, false);
+  ASSERT_FALSE(first.empty());
+  // Same pixels, depths 10 % further: the update reuses the cached interpolation ...
+  std::vector<KeyframePoint> moved = tracked;
+  for (KeyframePoint& p : moved) p.idepth /= 1.1f;
+  EXPECT_EQ(interpolated(moved, false), first);
+  // ... the final event does not.
+  const std::vector<float> final_depths = interpolated(moved, true);
+  ASSERT_EQ(final_depths.size(), first.size());
+  EXPECT_NEAR(final_depths[0], first[0] / 1.1f, 1e-4f * first[0]);
+  // Dropping a fifth of the vertices (more than the 10 % refresh fraction) re-triangulates.
+  std::vector<KeyframePoint> fewer(moved.begin(), moved.begin() + moved.size() * 4 / 5);
+  EXPECT_NE(interpolated(fewer, false), first);
+}
+
 TEST(ExtraPointOptionsTest, ValidateNamesTheBadOption) {
   ExtraPointOptions options;
   options.density_factor = 0.0;
