@@ -1,11 +1,13 @@
 // Odometry front end at 640×480 on rendered synthetic frames: pixel selection, pyramid
-// construction, and one coarse-tracking call with 2000 points.
+// construction, one coarse-tracking call with 2000 points, and the initializer's work per
+// frame (it runs in the tracking thread at frame rate until a segment starts).
 
 #include <benchmark/benchmark.h>
 
 #include "mgso/image/convert.h"
 #include "mgso/odometry/coarse_tracker.h"
 #include "mgso/odometry/frame.h"
+#include "mgso/odometry/initializer.h"
 #include "mgso/odometry/pixel_selector.h"
 #include "mgso/synth/sequence.h"
 
@@ -17,7 +19,8 @@ struct Fixture {
   ImageF gray0;                              // frame 0 intensities
   std::shared_ptr<PreparedFrame> reference;  // frame 0
   ImageF depth0;
-  PreparedFrame next;  // frame 1 (one 30 fps step later)
+  PreparedFrame next;                // frame 1 (one 30 fps step later)
+  std::vector<PreparedFrame> later;  // frames 2, 4, 8: what the initializer sees
 };
 
 // The room scene's first two frames, rendered once for all benchmarks (about two seconds).
@@ -36,6 +39,11 @@ const Fixture& Room() {
     f.reference = std::make_shared<PreparedFrame>();
     f.reference->pyramid = BuildFramePyramid(f.gray0, f.camera);
     f.next.pyramid = BuildFramePyramid(RgbToGray(generator.RenderFrame(1).rgb), f.camera);
+    for (int k : {2, 4, 8}) {
+      PreparedFrame later;
+      later.pyramid = BuildFramePyramid(RgbToGray(generator.RenderFrame(k).rgb), f.camera);
+      f.later.push_back(std::move(later));
+    }
     return f;
   }();
   return fixture;
@@ -91,6 +99,39 @@ void BM_SetTrackingReference(benchmark::State& state) {
   for (auto _ : state) tracker.SetReference(room.reference, {}, points);
 }
 BENCHMARK(BM_SetTrackingReference)->Unit(benchmark::kMicrosecond);
+
+// The initializer's TrackFrame on one frame after the first (before the snap every frame
+// starts from t = 0, ρ = 1, so this is the per-frame cost while it waits for a baseline).
+// Arg: 0 → frame 1, 1..3 → frames 2, 4, 8.
+void BM_InitializerTrackFrame(benchmark::State& state) {
+  const Fixture& room = Room();
+  const int which = static_cast<int>(state.range(0));
+  const PreparedFrame& frame = which == 0 ? room.next : room.later[which - 1];
+  Initializer initializer;
+  InitializerStatus status = InitializerStatus::kTracking;
+  for (auto _ : state) {
+    state.PauseTiming();
+    initializer.SetFirst(room.reference);
+    state.ResumeTiming();
+    status = initializer.TrackFrame(frame);
+  }
+  const InitializerFrameStats& stats = initializer.last_frame_stats();
+  for (int l = 0; l < initializer.num_levels(); ++l) {
+    state.counters["points_l" + std::to_string(l)] = initializer.num_points(l);
+    state.counters["lin_l" + std::to_string(l)] = stats.linearizations[l];
+  }
+  state.counters["rmse_l0"] = stats.rmse.empty() ? 0.0 : stats.rmse[0];
+  state.counters["snapped"] = status == InitializerStatus::kSnapped ? 1 : 0;
+}
+BENCHMARK(BM_InitializerTrackFrame)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+// The initializer's first frame: selection on every level and the neighbour search.
+void BM_InitializerSetFirst(benchmark::State& state) {
+  const Fixture& room = Room();
+  Initializer initializer;
+  for (auto _ : state) initializer.SetFirst(room.reference);
+}
+BENCHMARK(BM_InitializerSetFirst)->Unit(benchmark::kMillisecond);
 
 // A selector reused across frames, as in a run: after the first call the potential has
 // adapted to the target and most calls run the selection once.

@@ -12,6 +12,8 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libnanoflann-dev libcgal-dev libgmp-dev libmpfr-dev libzip-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # scripts (realtime_bench.sh reads metrics.json)
+  jq
 )
 
 missing=()

@@ -48,11 +48,21 @@ nlohmann::json ReadJson(const fs::path& path) {
   return nlohmann::json::parse(file);
 }
 
+// How well a run must track. Offline every frame after the initializer's is tracked at a
+// fraction of a percent; in real time the threaded back end catches up by DSO's rule and
+// its accuracy depends on the CPU time it gets (the suite runs two tests at once; the
+// measurements are scripts/realtime_bench.sh's), so there only broken runs fail.
+struct TrackingBounds {
+  int untracked_frames = 12;  // at most (the initializer's)
+  double max_ate_percent = 1.0;
+};
+constexpr TrackingBounds kRealTimeBounds{kFrames / 2, 10.0};
+
 // Every output of a finished run over `frames` input frames.
-void ExpectCompleteOutputs(const fs::path& out, int frames) {
+void ExpectCompleteOutputs(const fs::path& out, int frames, TrackingBounds bounds = {}) {
   const auto trajectory = io::ReadTumTrajectory(out / "trajectory.txt");
   const auto keyframes = io::ReadTumTrajectory(out / "keyframes.txt");
-  EXPECT_GT(static_cast<int>(trajectory.size()), frames - 12);  // all after the initializer's
+  EXPECT_GT(static_cast<int>(trajectory.size()), frames - bounds.untracked_frames);
   EXPECT_LE(static_cast<int>(trajectory.size()), frames);
   EXPECT_GE(keyframes.size(), 3u);
   EXPECT_GE(trajectory.front().timestamp, 1.0);  // input timestamps (synth starts at 1 s)
@@ -81,7 +91,7 @@ void ExpectCompleteOutputs(const fs::path& out, int frames) {
   EXPECT_GT(m["wall_s"].get<double>(), 0.0);
   EXPECT_GT(m["peak_rss_mb"].get<double>(), 10.0);
   ASSERT_TRUE(m.contains("ate_rmse_m"));
-  EXPECT_LT(m["ate_percent_of_path"].get<double>(), 1.0);
+  EXPECT_LT(m["ate_percent_of_path"].get<double>(), bounds.max_ate_percent);
   ASSERT_TRUE(m["psnr_db"].is_number());
   EXPECT_GT(m["psnr_db"].get<double>(), 18.0);
   EXPECT_GT(m["ssim"].get<double>(), 0.5);
@@ -112,9 +122,23 @@ TEST_F(RunCommandTest, RealTimeRunWritesEveryOutput) {
   const auto result = RunMgso({"run", Sequence().string(), "--output", out.string(), "--realtime",
                                "--final-iterations", "50"});
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  ExpectCompleteOutputs(out, kFrames);
+  ExpectCompleteOutputs(out, kFrames, kRealTimeBounds);
   const nlohmann::json m = ReadJson(out / "metrics.json");
   EXPECT_TRUE(m["realtime"].get<bool>());
+  // The real-time path's accounting: the back end ran in its own thread, every frame read
+  // was tracked, dropped or passed over, and each tracked one has a latency and a level.
+  EXPECT_GT(m["thread_cpu_s"]["back_end"].get<double>(), 0.0);
+  EXPECT_GT(m["thread_cpu_s"]["tracking"].get<double>(), 0.0);
+  EXPECT_GT(m["thread_cpu_s"]["reader"].get<double>(), 0.0);
+  const nlohmann::json& latency = m["tracking_latency_ms"];
+  EXPECT_EQ(latency["frames"].get<int>() + m["dropped_frames"].get<int>() +
+                m["initializer_skipped_frames"].get<int>(),
+            kFrames);
+  EXPECT_LE(latency["p50"].get<double>(), latency["p95"].get<double>());
+  EXPECT_LE(latency["p95"].get<double>(), latency["max"].get<double>());
+  int at_levels = 0;
+  for (const auto& n : m["load_shedding"]["frames_at_level"]) at_levels += n.get<int>();
+  EXPECT_EQ(at_levels, latency["frames"].get<int>());
   // The stream lasts as long as the sequence (44 frame intervals at 30 fps).
   EXPECT_GT(m["stream_s"].get<double>(), 44.0 / 30.0 - 0.05);
 }

@@ -92,6 +92,12 @@ nlohmann::json EvaluateMap(io::Dataset& dataset, const system::SlamConfig& confi
     out["note"] = "no map";
     return out;
   }
+  eval::SegmentedTrajectory poses = MapSegmentPoses(result);
+  if (poses.segments.front().poses.empty()) {  // e.g. its segment was lost at once
+    out["psnr_db"] = nullptr;
+    out["note"] = "no tracked frame in the map's segment";
+    return out;
+  }
   eval::RenderEvalOptions options;
   options.every = config.run.eval_every;
   options.first_frame = config.system.first_frame;
@@ -100,7 +106,7 @@ nlohmann::json EvaluateMap(io::Dataset& dataset, const system::SlamConfig& confi
   std::filesystem::create_directories(renders_dir);
   int written = 0;
   const eval::RenderEvaluation evaluation = eval::EvaluateRenders(
-      dataset, result.map, MapSegmentPoses(result), options, nullptr,
+      dataset, result.map, poses, options, nullptr,
       [&](const eval::FrameQuality& q, const ImageRgb8& render, const ImageRgb8& reference) {
         if (written >= config.run.renders) return;
         char name[64];
@@ -163,9 +169,11 @@ int RunRunCommand(const RunArgs& args) {
   metrics["tracked_frames"] = result.odometry_stats.tracked_frames;
   metrics["dropped_frames"] = result.dropped_frames;
   metrics["unreadable_frames"] = result.unreadable_frames;
+  metrics["initializer_skipped_frames"] = result.initializer_skipped_frames;
   metrics["keyframes"] = result.odometry_stats.keyframes;
   metrics["segments"] = result.odometry_stats.segments;
   metrics["lost"] = result.odometry_stats.lost;
+  metrics["failed_initializations"] = result.odometry_stats.failed_initializations;
   metrics["tracking_fps"] = result.tracking_fps;
   metrics["mapping_iterations"] = result.mapping_iterations;
   metrics["final_iterations"] = result.final_iterations;
@@ -177,6 +185,29 @@ int RunRunCommand(const RunArgs& args) {
   metrics["map_mb"] = static_cast<double>(map_bytes) / 1e6;  // 10^6 bytes
   metrics["points"] = result.points.size();
   metrics["dropped_events"] = result.dropped_events;
+  metrics["deferred_events"] = result.deferred_events;
+  metrics["tracking_latency_ms"] = {{"frames", result.latency.frames},
+                                    {"p50", result.latency.p50_ms},
+                                    {"p95", result.latency.p95_ms},
+                                    {"max", result.latency.max_ms},
+                                    {"mean", result.latency.mean_ms}};
+  metrics["thread_cpu_s"] = {{"reader", result.cpu.reader_s},
+                             {"tracking", result.cpu.tracking_s},
+                             {"back_end", result.cpu.back_end_s},
+                             {"mapping", result.cpu.mapping_s},
+                             {"final_iterations_wall", result.cpu.final_s}};
+  metrics["load_shedding"] = {
+      {"frames_at_level", result.shedding.frames_at_level},
+      {"max_level", result.shedding.max_level},
+      {"level_changes", result.shedding.level_changes},
+      {"mapper_paused_s", result.mapper_paused_s},
+      {"back_end",
+       {{"demoted_keyframes", result.back_end.demoted_keyframes},
+        {"skipped_traces", result.back_end.skipped_traces},
+        {"throttled_frames", result.back_end.throttled_frames},
+        {"reduced_budget_frames", result.back_end.reduced_budget_frames},
+        {"stale_reference_waits", result.back_end.stale_reference_waits},
+        {"stale_reference_wait_s", result.back_end.stale_reference_wait_s}}}};
   metrics["wall_s"] = result.wall_s;
   metrics["stream_s"] = result.stream_s;
   const mapping::MapperStats& ms = result.mapper_stats;
@@ -201,11 +232,18 @@ int RunRunCommand(const RunArgs& args) {
   io::WriteTextFileAtomic(out / "metrics.json", metrics.dump(2) + "\n");
 
   std::printf(
-      "frames %d (dropped %d), keyframes %d, tracking %.0f fps, %d mapping iterations, "
+      "frames %d (dropped %d, %d passed over while initializing), keyframes %d, tracking %.0f fps, "
+      "%d mapping iterations, "
       "%d Gaussians (%.2f MB), %.1f s\n",
-      result.frames_read, result.dropped_frames, result.odometry_stats.keyframes,
-      result.tracking_fps, result.mapping_iterations, result.map.size(),
-      static_cast<double>(map_bytes) / 1e6, result.wall_s);
+      result.frames_read, result.dropped_frames, result.initializer_skipped_frames,
+      result.odometry_stats.keyframes, result.tracking_fps, result.mapping_iterations,
+      result.map.size(), static_cast<double>(map_bytes) / 1e6, result.wall_s);
+  std::printf(
+      "tracking latency p50 %.1f ms, p95 %.1f ms, max %.1f ms; load shedding max level %d "
+      "(frames at levels 1-3: %d, %d, %d)\n",
+      result.latency.p50_ms, result.latency.p95_ms, result.latency.max_ms,
+      result.shedding.max_level, result.shedding.frames_at_level[1],
+      result.shedding.frames_at_level[2], result.shedding.frames_at_level[3]);
   if (metrics.contains("ate_rmse_m")) {
     std::printf("ATE %.4f m (%.3f %% of the path), Sim3-aligned per segment\n",
                 metrics["ate_rmse_m"].get<double>(), metrics["ate_percent_of_path"].get<double>());

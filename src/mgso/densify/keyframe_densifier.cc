@@ -111,7 +111,8 @@ void KeyframeDensifier::AddInterpolatedPoints(const odometry::Keyframe& keyframe
   std::sort(keys.begin(), keys.end());
   auto cached = interpolations_.find(keyframe.id);
   if (!final && cached != interpolations_.end() &&
-      ChangedFraction(keys, cached->second.vertices) <= options_.interpolation_refresh) {
+      (throttled_ ||
+       ChangedFraction(keys, cached->second.vertices) <= options_.interpolation_refresh)) {
     points->insert(points->end(), cached->second.points.begin(), cached->second.points.end());
     return;
   }

@@ -72,6 +72,10 @@ class KeyframeDensifier final : public odometry::KeyframePointExtension {
     interpolations_.erase(keyframe_id);
   }
 
+  // Throttled: window updates re-send a keyframe's last interpolation however much its
+  // vertices changed (the final event still re-triangulates).
+  void SetThrottled(bool throttled) override { throttled_ = throttled; }
+
   const ExtraPointTracker& extra() const { return extra_; }
 
  private:
@@ -92,6 +96,7 @@ class KeyframeDensifier final : public odometry::KeyframePointExtension {
   PointMode mode_;
   ExtraPointTracker extra_;
   std::map<int, Interpolation> interpolations_;  // by keyframe id
+  bool throttled_ = false;
 };
 
 }  // namespace mgso::densify

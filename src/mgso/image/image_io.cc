@@ -16,10 +16,17 @@ std::vector<std::uint8_t> ReadBytes(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "file does not exist");
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string(), "not a file");
-  std::ifstream in(path, std::ios::binary);
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                  std::istreambuf_iterator<char>());
-  if (!in.good() && !in.eof()) throw InputError(path.string(), "cannot be read");
+  // One read of the whole file (iterating a stream buffer byte by byte cost 2 % of a
+  // real-time run's CPU).
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw InputError(path.string(), "cannot be read");
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(path.string(), "cannot be read");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  in.seekg(0);
+  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) {
+    throw InputError(path.string(), "cannot be read");
+  }
   return bytes;
 }
 

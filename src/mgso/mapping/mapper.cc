@@ -306,6 +306,14 @@ const float* Mapper::Target(const Keyframe& keyframe, int level) {
   return full_target_.data();
 }
 
+void Mapper::SetRenderThreads(int n) {
+  options_.trainer.render.num_threads = n;
+  renderer_.SetNumThreads(n);
+  for (auto& [id, segment] : segments_) {
+    if (segment->trainer) segment->trainer->renderer().SetNumThreads(n);
+  }
+}
+
 bool Mapper::TrainStep() {
   Segment* current = FindSegment(current_segment_);
   if (current != nullptr && CanTrain(*current)) return TrainStep(current_segment_);

@@ -102,6 +102,10 @@ class Mapper {
   // One iteration of a given segment (e.g. refinement of the output map at the end).
   bool TrainStep(int segment);
 
+  // Threads of every renderer (training and seeding), e.g. every core for the final
+  // iterations once the stream has ended (0: one per hardware thread).
+  void SetRenderThreads(int n);
+
   int iterations() const { return iterations_; }
   int num_keyframes() const;  // all segments
   int num_gaussians() const;  // of the output map

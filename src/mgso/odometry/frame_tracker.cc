@@ -1,5 +1,6 @@
 #include "mgso/odometry/frame_tracker.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "mgso/odometry/motion_hypotheses.h"
@@ -67,17 +68,18 @@ TrackStep FrameTracker::Initialize(const std::shared_ptr<const PreparedFrame>& f
     if (r.segment == segment_ && r.frame_id == initializer_first_->id) {
       r.tracked = true;
       r.is_keyframe = true;
-      r.reference_keyframe = -1;  // resolved when its keyframe id is known
+      r.reference_keyframe = kFirstKeyframePlaceholder;  // resolved when its id is known
       r.ref_from_frame = SE3d();
     }
   }
   record.tracked = true;
   record.is_keyframe = true;
-  record.reference_keyframe = -2;  // the segment's second keyframe: itself
+  record.reference_keyframe = kSecondKeyframePlaceholder;  // the second keyframe: itself
   frames_.push_back(record);
   initializing_ = false;
   tracker_.reset();
   keyframe_pending_ = true;
+  requested_keyframe_frame_ = frame->id;
   step.pose.tracked = true;
   step.pose.is_keyframe = true;
   step.pose.world_from_cam = init->result.frame_from_first.Inverse();
@@ -87,8 +89,27 @@ TrackStep FrameTracker::Initialize(const std::shared_ptr<const PreparedFrame>& f
   input.is_keyframe = true;
   input.initialization = init;
   step.to_mapper = std::move(input);
+  SetProvisionalReference(*init);
   step.awaiting_reference = true;
   return step;
+}
+
+void FrameTracker::SetProvisionalReference(const Initialization& init) {
+  // DSO's initializeFromInitializer sets the tracking reference in the tracking thread: the
+  // first frame with the initializer's depths. Until the back end's first reference (both
+  // keyframes optimized in the window) replaces it, frames track against it; their records
+  // hold the placeholder ids resolved in SetReference.
+  std::vector<ReferencePoint> points;
+  points.reserve(init.result.points.size());
+  for (const InitialPoint& p : init.result.points) points.push_back({p.u, p.v, p.idepth, 1.0f});
+  tracker_ = std::make_unique<CoarseTracker>(options_.tracker, mode_);
+  tracker_->SetReference(init.first, AffineBrightness{}, points);
+  reference_keyframe_ = kFirstKeyframePlaceholder;
+  keyframe_poses_ = {{kFirstKeyframePlaceholder, SE3d()},
+                     {kSecondKeyframePlaceholder, init.result.frame_from_first.Inverse()}};
+  first_rmse_ = -1.0;
+  last_rmse_ = UnknownLevelResiduals();
+  last_flow_score_ = 0.0;
 }
 
 void FrameTracker::SetReference(TrackingReference reference) {
@@ -97,24 +118,36 @@ void FrameTracker::SetReference(TrackingReference reference) {
   for (FrameRecord& r : frames_) {
     if (r.segment != segment_ || r.reference_keyframe >= 0) continue;
     const int first = reference.keyframe_poses.front().first;
-    r.reference_keyframe = r.reference_keyframe == -1 ? first : reference.keyframe_id;
+    r.reference_keyframe =
+        r.reference_keyframe == kFirstKeyframePlaceholder ? first : reference.keyframe_id;
   }
   tracker_ = std::move(reference.tracker);
   reference_keyframe_ = reference.keyframe_id;
   keyframe_poses_ = std::move(reference.keyframe_poses);
   first_rmse_ = -1.0;
+  last_flow_score_ = 0.0;
   keyframe_pending_ = false;
-  // The last frame tracked became this keyframe when it was one.
-  for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) {
-    if (it->segment != segment_) break;
-    if (it->is_keyframe && it->reference_keyframe != reference.keyframe_id) {
-      // Its pose was relative to an older keyframe; from now on it is the keyframe itself.
+  // The frame the back end made this keyframe is the keyframe itself from now on; the one
+  // the tracker asked for, when the back end made a newer one instead (DSO's catch-up
+  // rule: only the newest frame becomes a keyframe), stays a tracked frame.
+  for (auto it = frames_.rbegin(); it != frames_.rend() && it->segment == segment_; ++it) {
+    if (it->frame_id == reference.frame_id) {
+      it->is_keyframe = true;
       it->reference_keyframe = reference.keyframe_id;
       it->ref_from_frame = SE3d();
-      break;
+    } else if (it->frame_id == requested_keyframe_frame_) {
+      it->is_keyframe = false;
     }
-    if (it->is_keyframe) break;
+    if (it->frame_id <= std::min(reference.frame_id, requested_keyframe_frame_)) break;
   }
+  requested_keyframe_frame_ = -1;
+}
+
+bool FrameTracker::HasKeyframePose(int keyframe_id) const {
+  for (const auto& entry : keyframe_poses_) {
+    if (entry.first == keyframe_id) return true;
+  }
+  return false;
 }
 
 SE3d FrameTracker::WorldFromKeyframe(int keyframe_id) const {
@@ -135,7 +168,7 @@ TrackStep FrameTracker::TrackAgainstReference(const std::shared_ptr<const Prepar
   AffineBrightness brightness_guess = tracker_->reference_brightness();
   int found = 0;
   for (auto it = frames_.rbegin(); it != frames_.rend() && found < 2; ++it) {
-    if (it->segment != segment_ || !it->tracked || it->reference_keyframe < 0) break;
+    if (it->segment != segment_ || !it->tracked || !HasKeyframePose(it->reference_keyframe)) break;
     const SE3d world_from_frame = WorldFromKeyframe(it->reference_keyframe) * it->ref_from_frame;
     if (found == 0) {
       world_from_last = world_from_frame;
@@ -177,7 +210,11 @@ TrackStep FrameTracker::TrackAgainstReference(const std::shared_ptr<const Prepar
   // One keyframe at a time: while the mapper works on one, frames track against the old
   // reference and are not made keyframes.
   const bool is_keyframe = decision.needed && !keyframe_pending_;
-  if (is_keyframe) keyframe_pending_ = true;
+  last_flow_score_ = decision.flow_score;
+  if (is_keyframe) {
+    keyframe_pending_ = true;
+    requested_keyframe_frame_ = frame->id;
+  }
 
   FrameRecord record;
   record.frame_id = frame->id;

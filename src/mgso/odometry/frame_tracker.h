@@ -20,7 +20,8 @@ struct TrackStep {
   FramePoseEvent pose;
   std::optional<MapperInput> to_mapper;  // the frame for the mapper, if any
   bool segment_ended = false;            // the mapper must end its segment first
-  bool awaiting_reference = false;       // initialized: tracking needs the mapper's reference
+  // Initialized: the reference is the initializer's provisional one until the back end's.
+  bool awaiting_reference = false;
 };
 
 // A frame's place in the trajectory.
@@ -30,7 +31,9 @@ struct FrameRecord {
   int segment = 0;
   bool tracked = false;
   bool is_keyframe = false;
-  int reference_keyframe = -1;  // -1: the segment's first keyframe is the frame itself
+  // Until the segment's first reference arrives: kFirstKeyframePlaceholder (relative to the
+  // segment's first keyframe) or kSecondKeyframePlaceholder (the second keyframe itself).
+  int reference_keyframe = -1;
   SE3d ref_from_frame;
   AffineBrightness brightness;
 };
@@ -46,6 +49,16 @@ class FrameTracker {
   void RestartSegment();
 
   bool has_reference() const { return tracker_ != nullptr; }
+  // A keyframe asked for is still with the back end, and the last frame's keyframe flow
+  // score against the old reference reached `max_flow_score` (> 0): better wait for the
+  // new reference than track farther from the old one.
+  bool ReferenceStale(double max_flow_score) const {
+    return keyframe_pending_ && has_reference() && max_flow_score > 0 &&
+           last_flow_score_ >= max_flow_score;
+  }
+  bool keyframe_pending() const { return keyframe_pending_; }
+  // The next frame goes to the initializer (a segment is starting).
+  bool initializing() const { return initializing_ || restart_pending_; }
   int segment() const { return segment_; }
   const std::vector<FrameRecord>& frames() const { return frames_; }
   int lost() const { return lost_; }
@@ -57,6 +70,8 @@ class FrameTracker {
   TrackStep Initialize(const std::shared_ptr<const PreparedFrame>& frame);
   TrackStep TrackAgainstReference(const std::shared_ptr<const PreparedFrame>& frame);
   SE3d WorldFromKeyframe(int keyframe_id) const;
+  bool HasKeyframePose(int keyframe_id) const;
+  void SetProvisionalReference(const Initialization& init);
   void StartInitializer(const std::shared_ptr<const PreparedFrame>& frame);
 
   OdometryOptions options_;
@@ -71,7 +86,9 @@ class FrameTracker {
   std::vector<std::pair<int, SE3d>> keyframe_poses_;  // from the last reference
   double first_rmse_ = -1.0;
   LevelResiduals last_rmse_ = UnknownLevelResiduals();
-  bool keyframe_pending_ = false;  // a keyframe is with the mapper, no reference back yet
+  bool keyframe_pending_ = false;      // a keyframe is with the mapper, no reference back yet
+  double last_flow_score_ = 0.0;       // of the last tracked frame against the reference
+  int requested_keyframe_frame_ = -1;  // the frame it was asked for
 
   std::vector<FrameRecord> frames_;
   int lost_ = 0;

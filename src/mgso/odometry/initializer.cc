@@ -72,6 +72,48 @@ int GridMaxSelection(const ImageGradF& image, int cell, float threshold, int bor
   return count;
 }
 
+// One point's 8 pattern pixels, one per lane (GCC/Clang vector extension: AVX where the
+// build targets it, two SSE halves otherwise).
+using PatternVec = float __attribute__((vector_size(4 * kPatternSize)));
+
+PatternVec PatternOffsets(int axis) {
+  PatternVec offsets;
+  for (int k = 0; k < kPatternSize; ++k) {
+    offsets[k] = static_cast<float>(kResidualPattern[k][static_cast<std::size_t>(axis)]);
+  }
+  return offsets;
+}
+
+float LaneSum(PatternVec v) {
+  float sum = 0.0f;
+  for (int k = 0; k < kPatternSize; ++k) sum += v[k];
+  return sum;
+}
+
+float LaneMax(PatternVec v) {
+  float m = v[0];
+  for (int k = 1; k < kPatternSize; ++k) m = std::max(m, v[k]);
+  return m;
+}
+
+// One chunk's share of a Linearization (upper triangle of the normal equations).
+struct PartialLinearization {
+  Eigen::Matrix<double, 7, 7> normal = Eigen::Matrix<double, 7, 7>::Zero();
+  double photometric = 0;
+  double good_energy = 0;
+  double alpha_sum = 0;
+  int num_good = 0;
+};
+constexpr int kLinearizeChunks = 8;
+
+template <typename Mask>
+bool AllLanes(Mask mask) {
+  for (int k = 0; k < kPatternSize; ++k) {
+    if (mask[k] == 0) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 void InitializerOptions::Validate() const {
@@ -89,6 +131,11 @@ void InitializerOptions::Validate() const {
   Require(neighbours >= 1, "initializer.neighbours", "must be at least 1");
   Require(!iterations.empty(), "initializer.iterations", "needs at least one level");
   for (int n : iterations) Require(n >= 0, "initializer.iterations", "must be non-negative");
+  Require(!iterations_before_snap.empty(), "initializer.iterations_before_snap",
+          "needs at least one level");
+  for (int n : iterations_before_snap) {
+    Require(n >= 0, "initializer.iterations_before_snap", "must be non-negative");
+  }
   Require(initial_lambda > 0, "initializer.initial_lambda", "must be positive");
   Require(min_lambda > 0 && min_lambda <= max_lambda, "initializer.min_lambda",
           "must be positive and at most max_lambda");
@@ -112,6 +159,7 @@ void InitializerOptions::Validate() const {
           "must be in [0, 1]");
   Require(max_frames_without_snap >= 0, "initializer.max_frames_without_snap",
           "must be non-negative");
+  Require(num_threads >= 0 && num_threads <= 256, "initializer.num_threads", "must be in [0, 256]");
   Require(num_points >= 1, "initializer.num_points", "must be at least 1");
   selector.Validate();
 }
@@ -143,7 +191,10 @@ void Initializer::Level::Resize(int n, int k) {
   good_new.assign(n, 1);
 }
 
-Initializer::Initializer(Options options) : options_(std::move(options)) { options_.Validate(); }
+Initializer::Initializer(Options options) : options_(std::move(options)) {
+  options_.Validate();
+  pool_ = std::make_unique<ThreadPool>(options_.num_threads);
+}
 
 void Initializer::SetFirst(std::shared_ptr<const PreparedFrame> first) {
   MGSO_CHECK(first != nullptr, "null first frame");
@@ -160,7 +211,6 @@ void Initializer::SetFirst(std::shared_ptr<const PreparedFrame> first) {
   for (const Level& level : levels_) max_points = std::max(max_points, level.size());
   schur_.resize(max_points, 9);
   schur_new_.resize(max_points, 9);
-  residual_rows_.resize(static_cast<Eigen::Index>(max_points) * kPatternSize, 7);
   schur_rows_.resize(max_points, 7);
   neighbour_scratch_.resize(2 * static_cast<std::size_t>(max_points));
 
@@ -292,7 +342,7 @@ void Initializer::MakeNeighbours() {
 #endif
 
 int Initializer::IterationsAt(int level) const {
-  const auto& it = options_.iterations;
+  const auto& it = frame_before_snap_ ? options_.iterations_before_snap : options_.iterations;
   return it[std::min<std::size_t>(level, it.size() - 1)];
 }
 
@@ -349,87 +399,134 @@ Initializer::Linearization Initializer::Linearize(int l, const SE3d& frame_from_
   const float h_max = static_cast<float>(image.height() - 2);
   const int n = level.size();
 
-  Linearization out;
-  Eigen::Index num_rows = 0;
-  double alpha_sum = 0;
-  for (int i = 0; i < n; ++i) {
-    if (!level.good[i]) {
-      // As DSO, a point already out keeps its last energy so that both sides of the
-      // accept test sum over the same points.
-      level.good_new[i] = 0;
-      level.energy_new[i] = level.energy[i];
-      out.photometric += double{level.energy[i]};
-      continue;
-    }
-    const float rho = level.idepth_new[i];
-    const float* host = &level.host[static_cast<std::size_t>(i) * kPatternSize];
-    const Eigen::Index first_row = num_rows;
-    Eigen::Matrix<float, 6, 1> j_rho_xi = Eigen::Matrix<float, 6, 1>::Zero();
-    float b_rho = 0;
-    float h_rho = 0;
-    float max_step = 1e10f;
-    float energy = 0;
-    bool inside = true;
-    for (int k = 0; k < kPatternSize; ++k) {
-      const Vec3f pt =
-          r_k_inv * Vec3f(level.x[i] + static_cast<float>(kResidualPattern[k][0]),
-                          level.y[i] + static_cast<float>(kResidualPattern[k][1]), 1.0f) +
-          t * rho;
-      const float u = pt.x() / pt.z();
-      const float v = pt.y() / pt.z();
-      const float ku = fx * u + cx;
-      const float kv = fy * v + cy;
-      const float new_idepth = rho / pt.z();
-      if (!(ku > 1 && kv > 1 && ku < w_max && kv < h_max && new_idepth > 0)) {
-        inside = false;
-        break;
+  // The points in kLinearizeChunks fixed chunks, each summed on its own and the chunks
+  // added in order: the result does not depend on the number of threads.
+  const PatternVec pattern_x = PatternOffsets(0);
+  const PatternVec pattern_y = PatternOffsets(1);
+  auto linearize_points = [&](int begin, int end) {
+    PartialLinearization part;
+    // Σ [J_ξ r]ᵀ[J_ξ r] over the good points' residuals, lane-wise in float (a lane is a
+    // pattern pixel) and flushed into double every kFlushPoints points (DSO's accumulator
+    // scheme: float is exact enough for a few hundred terms, double keeps the sum of
+    // thousands).
+    constexpr int kFlushPoints = 128;
+    std::array<PatternVec, 28> lanes{};  // upper triangle of the 7×7, row by row
+    int unflushed = 0;
+    auto flush = [&] {
+      int k = 0;
+      for (int a = 0; a < 7; ++a) {
+        for (int b = a; b < 7; ++b, ++k) {
+          part.normal(a, b) += double{LaneSum(lanes[k])};
+          lanes[k] = PatternVec{};
+        }
       }
-      float hit[3];
-      SampleBilinear(image, ku, kv, hit);
-      const float residual = hit[0] - a_rel_ * host[k];
-      const float hw = HuberWeight(residual, huber);
-      energy += hw * residual * residual * (2.0f - hw);
+      unflushed = 0;
+    };
+    for (int i = begin; i < end; ++i) {
+      if (!level.good[i]) {
+        // As DSO, a point already out keeps its last energy so that both sides of the
+        // accept test sum over the same points.
+        level.good_new[i] = 0;
+        level.energy_new[i] = level.energy[i];
+        part.photometric += double{level.energy[i]};
+        continue;
+      }
+      const float rho = level.idepth_new[i];
+      // The 8 pattern pixels at once: pt = R K⁻¹ x + t ρ.
+      const PatternVec x = level.x[i] + pattern_x;
+      const PatternVec y = level.y[i] + pattern_y;
+      const PatternVec pt_x = r_k_inv(0, 0) * x + r_k_inv(0, 1) * y + (r_k_inv(0, 2) + t.x() * rho);
+      const PatternVec pt_y = r_k_inv(1, 0) * x + r_k_inv(1, 1) * y + (r_k_inv(1, 2) + t.y() * rho);
+      const PatternVec pt_z = r_k_inv(2, 0) * x + r_k_inv(2, 1) * y + (r_k_inv(2, 2) + t.z() * rho);
+      const PatternVec inv_z = 1.0f / pt_z;
+      const PatternVec u = pt_x * inv_z;
+      const PatternVec v = pt_y * inv_z;
+      const PatternVec ku = fx * u + cx;
+      const PatternVec kv = fy * v + cy;
+      const PatternVec new_idepth = rho * inv_z;
+      const bool inside =
+          AllLanes((ku > 1.0f) & (kv > 1.0f) & (ku < w_max) & (kv < h_max) & (new_idepth > 0.0f));
+      PatternVec hit{}, hit_dx{}, hit_dy{};
+      float energy = outlier + 1.0f;
+      PatternVec hw{};
+      PatternVec residual{};
+      if (inside) {
+        for (int k = 0; k < kPatternSize; ++k) {
+          float sample[3];
+          SampleBilinear(image, ku[k], kv[k], sample);
+          hit[k] = sample[0];
+          hit_dx[k] = sample[1];
+          hit_dy[k] = sample[2];
+        }
+        PatternVec host;
+        std::memcpy(&host, &level.host[static_cast<std::size_t>(i) * kPatternSize], sizeof host);
+        residual = hit - a_rel_ * host;
+        const PatternVec abs_residual = residual < 0.0f ? -residual : residual;
+        hw = abs_residual <= huber ? PatternVec{} + 1.0f : huber / abs_residual;
+        energy = LaneSum(hw * residual * residual * (2.0f - hw));
+      }
+      if (!inside || !(energy <= outlier)) {
+        level.good_new[i] = 0;
+        level.energy_new[i] = level.energy[i];
+        part.photometric += double{level.energy[i]};
+        continue;
+      }
+      PatternVec sw;  // IRLS: rows scaled by √hw
+      for (int k = 0; k < kPatternSize; ++k) sw[k] = std::sqrt(hw[k]);
+      const PatternVec gx = sw * hit_dx * fx;
+      const PatternVec gy = sw * hit_dy * fy;
       // ∂(u, v)/∂ρ of pt = R K⁻¹ x + t ρ, in normalized coordinates.
-      const float du_drho = (t.x() - t.z() * u) / pt.z();
-      const float dv_drho = (t.y() - t.z() * v) / pt.z();
-      const float sw = std::sqrt(hw);  // IRLS: rows scaled by √hw
-      const float gx = sw * hit[1] * fx;
-      const float gy = sw * hit[2] * fy;
-      Eigen::Matrix<float, 6, 1> j_xi;
-      j_xi << new_idepth * gx, new_idepth * gy, -new_idepth * (u * gx + v * gy),
-          -u * v * gx - (1 + v * v) * gy, (1 + u * u) * gx + u * v * gy, -v * gx + u * gy;
-      const float j_rho = gx * du_drho + gy * dv_drho;
-      const float r = sw * residual;
-      auto row = residual_rows_.row(num_rows++);
-      row.head<6>() = j_xi.cast<double>();
-      row[6] = r;
-      j_rho_xi += j_xi * j_rho;
-      b_rho += r * j_rho;
-      h_rho += j_rho * j_rho;
-      // maxstep: the inverse-depth change that moves this pixel by one pixel.
-      const float pixels_per_idepth = std::hypot(du_drho * fx, dv_drho * fy);
-      if (pixels_per_idepth > 0) max_step = std::min(max_step, 1.0f / pixels_per_idepth);
+      const PatternVec du_drho = (t.x() - t.z() * u) * inv_z;
+      const PatternVec dv_drho = (t.y() - t.z() * v) * inv_z;
+      // [J_ξ r] per pixel (left update of frame_from_first: translation, then rotation).
+      const std::array<PatternVec, 7> row = {new_idepth * gx,
+                                             new_idepth * gy,
+                                             -new_idepth * (u * gx + v * gy),
+                                             -u * v * gx - (1.0f + v * v) * gy,
+                                             (1.0f + u * u) * gx + u * v * gy,
+                                             -v * gx + u * gy,
+                                             sw * residual};
+      const PatternVec j_rho = gx * du_drho + gy * dv_drho;
+      int k = 0;
+      for (int a = 0; a < 7; ++a) {
+        for (int b = a; b < 7; ++b, ++k) lanes[k] += row[a] * row[b];
+      }
+      if (++unflushed == kFlushPoints) flush();
+      auto s = schur_new_.row(i);
+      for (int a = 0; a < 6; ++a) s[a] = LaneSum(row[a] * j_rho);
+      const float h_rho = LaneSum(j_rho * j_rho);
+      s[6] = LaneSum(row[6] * j_rho);
+      s[7] = h_rho;
+      // maxstep: the inverse-depth change that moves the pattern's fastest pixel by one pixel.
+      const PatternVec pu = du_drho * fx;
+      const PatternVec pv = dv_drho * fy;
+      const float max_pixels_per_idepth2 = LaneMax(pu * pu + pv * pv);
+      s[8] = max_pixels_per_idepth2 > 0 ? 1.0f / std::sqrt(max_pixels_per_idepth2) : 1e10f;
+      level.good_new[i] = 1;
+      level.energy_new[i] = energy;
+      level.hessian_new[i] = h_rho;
+      part.photometric += double{energy};
+      part.good_energy += double{energy};
+      ++part.num_good;
+      part.alpha_sum += static_cast<double>((rho - 1.0f) * (rho - 1.0f));
     }
-    if (!inside || !(energy <= outlier)) {
-      num_rows = first_row;
-      level.good_new[i] = 0;
-      level.energy_new[i] = level.energy[i];
-      out.photometric += double{level.energy[i]};
-      continue;
-    }
-    level.good_new[i] = 1;
-    level.energy_new[i] = energy;
-    level.hessian_new[i] = h_rho;
-    out.photometric += double{energy};
-    out.good_energy += double{energy};
-    ++out.num_good;
-    alpha_sum += static_cast<double>((rho - 1.0f) * (rho - 1.0f));
-    auto s = schur_new_.row(i);
-    s.head<6>() = j_rho_xi;
-    s[6] = b_rho;
-    s[7] = h_rho;
-    s[8] = max_step;
+    flush();
+    return part;
+  };
+  std::array<PartialLinearization, kLinearizeChunks> parts;
+  pool_->ForEachChunk(0, n, kLinearizeChunks,
+                      [&](int c, int begin, int end) { parts[c] = linearize_points(begin, end); });
+  Linearization out;
+  Eigen::Matrix<double, 7, 7> normal = Eigen::Matrix<double, 7, 7>::Zero();
+  double alpha_sum = 0;
+  for (const PartialLinearization& part : parts) {
+    normal += part.normal;
+    out.photometric += part.photometric;
+    out.good_energy += part.good_energy;
+    out.num_good += part.num_good;
+    alpha_sum += part.alpha_sum;
   }
+  normal.triangularView<Eigen::StrictlyLower>() = normal.transpose();
 
   // The alpha energy αW·(Σ(ρ − 1)² + N|t|²) and its cap αK·N: past the cap it is constant,
   // so it stops pulling (alphaOpt = 0) and the points are coupled to ρ_R instead.
@@ -461,8 +558,6 @@ Initializer::Linearization Initializer::Linearize(int l, const SE3d& frame_from_
     row[6] = static_cast<double>(s[6]) * root;
   }
 
-  const auto rows = residual_rows_.topRows(num_rows);
-  const Eigen::Matrix<double, 7, 7> normal = rows.transpose() * rows;
   const auto srows = schur_rows_.topRows(num_schur);
   const Eigen::Matrix<double, 7, 7> schur = srows.transpose() * srows;
   out.H = normal.topLeftCorner<6, 6>();
@@ -597,6 +692,7 @@ void Initializer::PropagateDown(int l) {
 void Initializer::OptimizeLevel(int l, int iterations, const PreparedFrame& frame, SE3d* pose) {
   ResetLevel(l);
   Linearization current = Linearize(l, *pose, frame);
+  ++stats_.linearizations[l];
   ApplyStep(l);
   double lambda = options_.initial_lambda;
   int rejections = 0;
@@ -611,6 +707,7 @@ void Initializer::OptimizeLevel(int l, int iterations, const PreparedFrame& fram
     const SE3d candidate_pose = SE3d::Exp(increment) * *pose;
     ComputeStep(l, lambda, increment);
     Linearization candidate = Linearize(l, candidate_pose, frame);
+    ++stats_.linearizations[l];
     const Eigen::Vector2d coupling = CouplingEnergy(l);
     const double energy_old = current.photometric + current.alpha + coupling[0];
     const double energy_new = candidate.photometric + candidate.alpha + coupling[1];
@@ -618,8 +715,8 @@ void Initializer::OptimizeLevel(int l, int iterations, const PreparedFrame& fram
     // MGSO: a level also goes on while accepted steps still lower the energy markedly; DSO's
     // pose-only test ends level 0 after one or two steps while the inverse depths, limited
     // to 0.25 px per step, are far from converged.
-    const bool improving =
-        accept && energy_old - energy_new > options_.min_relative_decrease * energy_old;
+    const bool improving = accept && !frame_before_snap_ &&
+                           energy_old - energy_new > options_.min_relative_decrease * energy_old;
     if (accept) {
       if (candidate.capped) snapped_ = true;
       current = candidate;
@@ -663,8 +760,10 @@ InitializerStatus Initializer::TrackFrame(const PreparedFrame& frame) {
   stats_.rmse.assign(num_levels(), std::numeric_limits<double>::quiet_NaN());
   stats_.good_points.assign(num_levels(), 0);
   stats_.total_points.assign(num_levels(), 0);
+  stats_.linearizations.assign(num_levels(), 0);
   SE3d pose = frame_from_first_;
   const bool was_snapped = snapped_;
+  frame_before_snap_ = !snapped_;
   for (int l = top; l >= 0; --l) {
     if (l < top) PropagateDown(l + 1);
     OptimizeLevel(l, IterationsAt(l), frame, &pose);

@@ -52,6 +52,12 @@
 //   to 0.4° and the median inverse-depth error from 1.3 % to 0.6 %, for ~25 % more time
 //   per frame; 2 of the 16 cases stay in a wrong minimum (0.24–0.29°, 13–21°) either way.
 //   iterations = {5, 5, 10, 30, 50} and min_relative_decrease = 0 give DSO's schedule.
+//   Before the snap every frame restarts from t = 0, ρ = 1 and only decides whether the
+//   snap happens, so those frames run DSO's schedule (iterations_before_snap): about 30 %
+//   less time per frame while the initializer waits for a baseline, same result.
+// - Speed: the 8 pattern pixels of a point are evaluated at once (one SIMD lane each) and
+//   the normal equations accumulate lane-wise in float, flushed into double every 128
+//   points (DSO accumulates in SSE floats the same way).
 // - Expected failures are a status: kFailed when the first frame has too few points, when
 //   the level-0 RMSE of a frame exceeds max_rmse or fewer than min_good_fraction of the
 //   level-0 points stay inside the image and below the outlier threshold (e.g. a frame of
@@ -84,6 +90,7 @@
 #include "mgso/odometry/frame.h"
 #include "mgso/odometry/photometric_residual.h"
 #include "mgso/odometry/pixel_selector.h"
+#include "mgso/util/thread_pool.h"
 
 namespace mgso::odometry {
 
@@ -102,6 +109,10 @@ struct InitializerOptions {
   // LM steps per level, level 0 first; levels past the list use the last value. DSO's
   // maxIterations are {5, 5, 10, 30, 50}; MGSO gives level 0 20 (see the header comment).
   std::vector<int> iterations = {20, 5, 10, 30, 50};
+  // Before the snap (the frame's estimate is discarded at the next frame, which starts
+  // again from t = 0, ρ = 1) DSO's schedule, without min_relative_decrease: MGSO's longer
+  // one only pays for the estimates that are kept.
+  std::vector<int> iterations_before_snap = {5, 5, 10, 30, 50};
   double initial_lambda = 0.1;
   double min_lambda = 1e-4;
   double max_lambda = 1e4;
@@ -130,6 +141,10 @@ struct InitializerOptions {
   // Result: points kept (all when fewer) and the seed of their subsampling.
   int num_points = 2000;
   std::uint64_t seed = 2718281;
+  // Threads of the linearization (0: one per core). Results do not depend on it (fixed
+  // chunks added in order). Before a segment starts nothing else in the odometry runs, so
+  // the initializer may use every core.
+  int num_threads = 0;
   PixelSelectorOptions selector;
 
   template <typename V>
@@ -142,6 +157,7 @@ struct InitializerOptions {
     v("max_levels", max_levels);
     v("neighbours", neighbours);
     v("iterations", iterations);
+    v("iterations_before_snap", iterations_before_snap);
     v("initial_lambda", initial_lambda);
     v("min_lambda", min_lambda);
     v("max_lambda", max_lambda);
@@ -164,6 +180,7 @@ struct InitializerOptions {
     v("max_frames_without_snap", max_frames_without_snap);
     v("num_points", num_points);
     v("seed", seed);
+    v("num_threads", num_threads);
     v("selector", selector);
   }
   // Throws InputError naming the option.
@@ -192,10 +209,11 @@ struct InitializerResult {
 
 // Per TrackFrame call: what happened at each level's last evaluation.
 struct InitializerFrameStats {
-  std::vector<double> rmse;       // per level: sqrt(energy / residuals) of the good points
-  std::vector<int> good_points;   // per level
-  std::vector<int> total_points;  // per level
-  bool snapped_now = false;       // this frame snapped
+  std::vector<double> rmse;         // per level: sqrt(energy / residuals) of the good points
+  std::vector<int> good_points;     // per level
+  std::vector<int> total_points;    // per level
+  std::vector<int> linearizations;  // per level: evaluations of all its points
+  bool snapped_now = false;         // this frame snapped
 };
 
 class Initializer {
@@ -288,7 +306,7 @@ class Initializer {
   void PropagateDown(int level);  // level → level − 1
   void ResetLevel(int level);     // resetPoints
   void ResetToUnitDepth();
-  int IterationsAt(int level) const;
+  int IterationsAt(int level) const;  // for the frame being tracked (before/after the snap)
   void Fail() { status_ = InitializerStatus::kFailed; }
 
   Options options_;
@@ -300,15 +318,16 @@ class Initializer {
   int frames_tracked_ = 0;
   int snap_frame_ = 0;
   InitializerFrameStats stats_;
-  float a_rel_ = 1.0f;  // exposure ratio of the frame being tracked
+  float a_rel_ = 1.0f;             // exposure ratio of the frame being tracked
+  bool frame_before_snap_ = true;  // the frame being tracked started before the snap
 
   // Scratch of the level being optimized, sized to the largest level.
   // Per point: J_ρξ (6), b_ρ, 1/H_ρρ', max step (inverse depth per pixel).
   using SchurRows = Eigen::Matrix<float, Eigen::Dynamic, 9, Eigen::RowMajor>;
-  SchurRows schur_, schur_new_;                             // [N, 9]
-  Eigen::Matrix<double, Eigen::Dynamic, 7> residual_rows_;  // [8N, 7]: √w·J_ξ, √w·r
-  Eigen::Matrix<double, Eigen::Dynamic, 7> schur_rows_;     // [N, 7]: J_ρξ, b_ρ by √(1/H')
+  SchurRows schur_, schur_new_;                          // [N, 9]
+  Eigen::Matrix<double, Eigen::Dynamic, 7> schur_rows_;  // [N, 7]: J_ρξ, b_ρ by √(1/H')
   std::vector<float> neighbour_scratch_;
+  std::unique_ptr<ThreadPool> pool_;
 };
 
 }  // namespace mgso::odometry

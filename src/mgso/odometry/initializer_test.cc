@@ -136,6 +136,44 @@ TEST(Initializer, RecoversSidewaysMotion) {
   EXPECT_LT(CompareDepths(result.points, run.first).median_relative, 0.02);
 }
 
+// The linearization's fixed chunks are added in order, so the thread count never changes a
+// result: one thread and four give the same pose and depths bit for bit.
+TEST(Initializer, ResultDoesNotDependOnTheThreadCount) {
+  auto run_with = [](int threads) {
+    InitializerOptions options;
+    options.num_threads = threads;
+    Initializer initializer(options);
+    const SE3d world_from_first = Room().TrajectoryPose(0);
+    const InitializationRun run = RunUntilReady(&initializer, world_from_first, [&](int i) {
+      return world_from_first.Inverse() * Room().TrajectoryPose(i);
+    });
+    EXPECT_EQ(run.status, InitializerStatus::kReady);
+    return initializer.Result();
+  };
+  const InitializerResult one = run_with(1);
+  const InitializerResult four = run_with(4);
+  EXPECT_EQ(one.frame_from_first.matrix(), four.frame_from_first.matrix());
+  ASSERT_EQ(one.points.size(), four.points.size());
+  for (std::size_t i = 0; i < one.points.size(); ++i) {
+    EXPECT_EQ(one.points[i].idepth, four.points[i].idepth) << "point " << i;
+  }
+}
+
+// Before the snap a frame runs DSO's schedule (iterations_before_snap); once snapped, the
+// longer MGSO schedule: the per-level counts of linearizations show which one ran.
+TEST(Initializer, RunsDsosScheduleBeforeTheSnap) {
+  InitializerOptions options;
+  options.iterations_before_snap = {1, 1, 1, 1, 1};
+  Initializer initializer(options);
+  const SE3d world_from_first = Room().TrajectoryPose(0);
+  initializer.SetFirst(Room().View(world_from_first).frame);
+  initializer.TrackFrame(*Room().View(Room().TrajectoryPose(1)).frame);  // starts unsnapped
+  for (int l = 0; l < initializer.num_levels(); ++l) {
+    // One step at most: the first linearization and, at most, one candidate.
+    EXPECT_LE(initializer.last_frame_stats().linearizations[l], 2) << "level " << l;
+  }
+}
+
 // The result's scale convention and its seeded subsampling.
 TEST(Initializer, ResultIsNormalizedAndSeeded) {
   Initializer initializer;

@@ -48,6 +48,10 @@ class KeyframePointExtension {
                          std::vector<KeyframePoint>* points) = 0;
   // The keyframe is gone (after its final event).
   virtual void Forget(int keyframe_id) = 0;
+  // Load shedding (the back end is behind): while throttled, an extension does only what
+  // the events cannot do without (a new keyframe's first points, the final points) and
+  // re-sends earlier work for window updates. OnFrame is not called meanwhile.
+  virtual void SetThrottled(bool /*throttled*/) {}
 };
 
 }  // namespace mgso::odometry

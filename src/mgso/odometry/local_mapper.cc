@@ -14,6 +14,12 @@ const OdometryOptions& Validated(const OdometryOptions& options) {
   return options;
 }
 
+// A density under load shedding (at least DSO's lower bound of 100, odometry_options.cc).
+int ScaledDensity(int density, double scale) {
+  if (scale >= 1.0) return density;
+  return std::max(100, static_cast<int>(std::lround(density * scale)));
+}
+
 }  // namespace
 
 LocalMapper::LocalMapper(const OdometryOptions& options, PhotometricMode mode,
@@ -53,8 +59,10 @@ int LocalMapper::active_points() const {
   return n;
 }
 
-MapperOutput LocalMapper::Process(const MapperInput& input, bool with_extension) {
+MapperOutput LocalMapper::Process(const MapperInput& input, const BackEndBudget& budget) {
   MapperOutput out;
+  budget_ = budget;
+  if (extension_ != nullptr) extension_->SetThrottled(!budget.densify);
   if (input.initialization != nullptr) {
     StartSegment(input, &out);
     return out;
@@ -62,14 +70,18 @@ MapperOutput LocalMapper::Process(const MapperInput& input, bool with_extension)
   if (input.segment != segment_ || window_.empty()) return out;  // its segment has ended
   // The tracked pose relative to its reference keyframe, applied to that keyframe's
   // current estimate (DSO: camToWorld = trackingRef->camToWorld · camToTrackingRef).
-  const SE3d cam_from_world =
-      input.ref_from_frame.Inverse() * CamFromWorldOf(input.reference_keyframe);
+  // Frames tracked against the initializer's provisional reference hold a placeholder for
+  // the segment's first keyframe (FrameTracker::SetProvisionalReference).
+  const int reference = input.reference_keyframe == kFirstKeyframePlaceholder
+                            ? segment_first_keyframe_
+                            : input.reference_keyframe;
+  const SE3d cam_from_world = input.ref_from_frame.Inverse() * CamFromWorldOf(reference);
   if (input.is_keyframe) {
     ScopedTimer timer(timing_, "keyframe");
     MakeKeyframe(input, cam_from_world, &out);
   } else {
     ScopedTimer timer(timing_, "non_keyframe");
-    TraceCandidates(*input.frame, cam_from_world, input.brightness, with_extension);
+    TraceCandidates(*input.frame, cam_from_world, input.brightness, budget.densify);
   }
   return out;
 }
@@ -97,6 +109,7 @@ void LocalMapper::StartSegment(const MapperInput& input, MapperOutput* out) {
     kf.points.push_back(std::move(point));
   }
   keyframes_.push_back({kf.id, first->id, first->timestamp, segment_, SE3d()});
+  segment_first_keyframe_ = kf.id;
   ++segment_keyframes_;
   window_.push_back(std::move(slot));
   prior_ = MarginalizationPrior();
@@ -116,7 +129,7 @@ void LocalMapper::EndSegment(std::vector<OdometryEvent>* events) {
 bool LocalMapper::MakeKeyframe(const MapperInput& input, const SE3d& cam_from_world,
                                MapperOutput* out) {
   const std::shared_ptr<const PreparedFrame>& frame = input.frame;
-  TraceCandidates(*frame, cam_from_world, input.brightness, /*with_extension=*/true);
+  TraceCandidates(*frame, cam_from_world, input.brightness, budget_.densify);
   FlagKeyframesForMarginalization();
 
   auto slot = std::make_unique<Slot>();
@@ -154,7 +167,11 @@ bool LocalMapper::MakeKeyframe(const MapperInput& input, const SE3d& cam_from_wo
   }
 
   RemovePointsWithoutResiduals();
-  out->reference = MakeTrackingReference();
+  if (reference_sink_) {
+    reference_sink_(MakeTrackingReference());
+  } else {
+    out->reference = MakeTrackingReference();
+  }
   FlagAndRemovePoints();
   SelectNewCandidates();
   if (extension_ != nullptr) {
@@ -187,6 +204,7 @@ TrackingReference LocalMapper::MakeTrackingReference() const {
   TrackingReference reference;
   reference.segment = segment_;
   reference.keyframe_id = newest.id;
+  reference.frame_id = newest.frame_id;
   reference.tracker = std::make_unique<CoarseTracker>(options_.tracker, mode_);
   reference.tracker->SetReference(newest.frame, newest.brightness(), points);
   for (const auto& slot : window_) {
@@ -196,7 +214,7 @@ TrackingReference LocalMapper::MakeTrackingReference() const {
 }
 
 void LocalMapper::TraceCandidates(const PreparedFrame& frame, const SE3d& cam_from_world,
-                                  const AffineBrightness& brightness, bool with_extension) {
+                                  const AffineBrightness& brightness, bool densify) {
   {
     ScopedTimer timer(timing_, "trace");
     const PinholeCamera& camera = frame.pyramid.cameras[0];
@@ -210,7 +228,7 @@ void LocalMapper::TraceCandidates(const PreparedFrame& frame, const SE3d& cam_fr
         point.TraceOn(frame.pyramid, pair, options_.trace);
     }
   }
-  if (extension_ != nullptr && with_extension) {
+  if (extension_ != nullptr && densify) {
     ScopedTimer timer(timing_, "points_trace");
     extension_->OnFrame(WindowKeyframes(), frame, cam_from_world, brightness);
   }
@@ -220,7 +238,8 @@ void LocalMapper::SelectNewCandidates() {
   Slot& newest = *window_.back();
   const FramePyramid& pyramid = newest.keyframe->frame->pyramid;
   newest.candidates.clear();
-  for (const SelectedPixel& pixel : selector_.Select(pyramid, options_.immature_density)) {
+  const int density = ScaledDensity(options_.immature_density, budget_.point_scale);
+  for (const SelectedPixel& pixel : selector_.Select(pyramid, density)) {
     ImmaturePoint point(pyramid, pixel);
     if (point.valid()) newest.candidates.push_back(point);
   }
@@ -230,7 +249,7 @@ void LocalMapper::ActivateCandidates() {
   ScopedTimer timer(timing_, "activation");
   // DSO's adaptation of the minimum distance between active points towards the target.
   const double n = active_points();
-  const double want = options_.point_density;
+  const double want = ScaledDensity(options_.point_density, budget_.point_scale);
   if (n < want * 0.66) min_activation_distance_ -= 0.8;
   if (n < want * 0.8) {
     min_activation_distance_ -= 0.5;

@@ -7,6 +7,7 @@
 // Owned by the window optimization thread (or, in deterministic mode, called from the
 // tracking thread); communicates only through the value messages below.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -30,13 +31,20 @@ struct Initialization {
   InitializerResult result;  // frame_from_first of the frame carrying it, and the points
 };
 
+// Keyframe ids of a starting segment before the back end has assigned them: the
+// initializer's first frame and the frame that completed the initialization.
+inline constexpr int kFirstKeyframePlaceholder = -1;
+inline constexpr int kSecondKeyframePlaceholder = -2;
+
 // A tracked frame for the mapper.
 struct MapperInput {
   std::shared_ptr<const PreparedFrame> frame;
   int segment = 0;
   bool is_keyframe = false;
-  int reference_keyframe = -1;  // the keyframe it was tracked against
-  SE3d ref_from_frame;          // its pose relative to that keyframe
+  // The keyframe it was tracked against (kFirstKeyframePlaceholder: the segment's first,
+  // for frames tracked against the initializer's provisional reference).
+  int reference_keyframe = -1;
+  SE3d ref_from_frame;  // its pose relative to that keyframe
   AffineBrightness brightness;
   // Set on the frame that completes the initialization: it becomes the segment's second
   // keyframe, the initializer's first frame its first.
@@ -47,19 +55,35 @@ struct MapperInput {
 struct TrackingReference {
   int segment = 0;
   int keyframe_id = -1;
+  int frame_id = -1;                       // the input frame the keyframe was made from
   std::unique_ptr<CoarseTracker> tracker;  // reference set
   // world_from_cam of every keyframe in the window at that moment.
   std::vector<std::pair<int, SE3d>> keyframe_poses;
 };
 
+// The new keyframe's frame id rides with the reference: with DSO's catch-up rule the back
+// end may make a later frame the keyframe than the one the tracker asked for.
 struct MapperOutput {
   std::vector<OdometryEvent> events;
   std::optional<TrackingReference> reference;
   bool initialization_failed = false;  // the segment must restart
 };
 
+// What the back end may leave out when it falls behind (load shedding; the system sheds
+// the 3DGS mapper first, then the densification, then the window's point budget).
+struct BackEndBudget {
+  // The extension's optional work: tracing extra points on non-keyframes and keyframes,
+  // re-triangulating window updates (KeyframePointExtension::SetThrottled).
+  bool densify = true;
+  // Fraction of point_density (active points) and immature_density (new candidates) the
+  // window keeps; 1 = DSO's settings.
+  double point_scale = 1.0;
+};
+
 class LocalMapper {
  public:
+  using ReferenceSink = std::function<void(TrackingReference)>;
+
   // `extension` (optional) adds points to the keyframes' clouds without entering the pose
   // estimation (MGSO's densification); the mapper owns it and calls it on its thread.
   LocalMapper(const OdometryOptions& options, PhotometricMode mode,
@@ -68,9 +92,14 @@ class LocalMapper {
   LocalMapper(const LocalMapper&) = delete;
   LocalMapper& operator=(const LocalMapper&) = delete;
 
-  // with_extension = false skips the extension's work on a non-keyframe (the worker's
-  // choice when it falls behind: the extension's points never affect the poses).
-  MapperOutput Process(const MapperInput& input, bool with_extension = true);
+  // `budget`: what may be left out (the worker's choice when it falls behind; the
+  // extension's points never affect the poses).
+  MapperOutput Process(const MapperInput& input, const BackEndBudget& budget = {});
+  // Threaded back end: a keyframe's tracking reference goes to `sink` as soon as its
+  // window optimization is done, before point management, densification and
+  // marginalization (the tracker waits for nothing else). Without a sink it comes back in
+  // Process's output, after everything (the deterministic order).
+  void SetReferenceSink(ReferenceSink sink) { reference_sink_ = std::move(sink); }
   // Ends the current segment: final events for the keyframes in the window, then empty.
   void EndSegment(std::vector<OdometryEvent>* events);
 
@@ -97,7 +126,7 @@ class LocalMapper {
   void StartSegment(const MapperInput& input, MapperOutput* out);
   bool MakeKeyframe(const MapperInput& input, const SE3d& cam_from_world, MapperOutput* out);
   void TraceCandidates(const PreparedFrame& frame, const SE3d& cam_from_world,
-                       const AffineBrightness& brightness, bool with_extension);
+                       const AffineBrightness& brightness, bool densify);
   void FlagKeyframesForMarginalization();
   void AddResidualsToNewestKeyframe();
   void ActivateCandidates();
@@ -124,10 +153,13 @@ class LocalMapper {
   MarginalizationPrior prior_;
   double min_activation_distance_;
   int segment_ = -1;
-  int segment_keyframes_ = 0;              // keyframes made in the current segment
+  int segment_keyframes_ = 0;  // keyframes made in the current segment
+  int segment_first_keyframe_ = -1;
   std::vector<KeyframeRecord> keyframes_;  // indexed by keyframe id
   int failed_initializations_ = 0;
   std::unique_ptr<KeyframePointExtension> extension_;
+  ReferenceSink reference_sink_;
+  BackEndBudget budget_;  // of the input being processed
   TimingStats timing_;
 };
 

@@ -1,7 +1,9 @@
 #include "mgso/odometry/odometry.h"
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <mutex>
 #include <thread>
 
@@ -10,39 +12,114 @@
 
 namespace mgso::odometry {
 
-// The mapping thread: pops tracked frames, runs the LocalMapper, and posts its outputs.
+// The back-end thread: pops tracked frames, runs the LocalMapper, and posts its outputs.
+// It never makes the tracker wait, and catches up when behind as DSO's mapping thread does:
+// - with more than kCatchUpBacklog frames waiting, non-keyframes are not traced (DSO:
+//   needToKetchupMapping);
+// - real time only: a keyframe is made of the newest frame only: one the tracker asked for
+//   while later frames wait is processed as a non-keyframe and the keyframe goes to the
+//   newest frame once the queue is empty (DSO: needNewKFAfter, made in the mapping loop's
+//   else branch); offline every keyframe the tracker asks for is made;
+// - the densification is throttled when frames wait (real time: keyframes too) or the
+//   system sheds load, and the window's point budget shrinks at the last shedding level
+//   (BackEndBudget).
 struct Odometry::Worker {
+  static constexpr std::size_t kCatchUpBacklog = 3;  // DSO: unmappedTrackedFrames.size() > 3
+  static constexpr std::size_t kDensifyBacklog = 1;  // frames waiting beyond which it throttles
+  static constexpr int kThrottleLevel = 2;           // system shedding levels (slam_run.h)
+  static constexpr int kPointBudgetLevel = 3;
+  static constexpr double kShedPointScale = 0.5;
+
   struct Message {
     MapperInput input;
     bool end_segment = false;
   };
-  explicit Worker(LocalMapper* local_mapper) : mapper(local_mapper), inputs(256) {
+  Worker(LocalMapper* local_mapper, bool real_time)
+      : mapper(local_mapper), realtime(real_time), inputs(256) {
+    // The reference goes to the tracker as soon as the window optimization is done.
+    mapper->SetReferenceSink([this](TrackingReference reference) {
+      MapperOutput output;
+      output.reference = std::move(reference);
+      Post(std::move(output), /*processed=*/false);
+    });
     thread = std::thread([this] { Run(); });
   }
-  ~Worker() {
+  ~Worker() { Stop(); }
+  void Stop() {
     inputs.Close();
     if (thread.joinable()) thread.join();
+    mapper->SetReferenceSink(nullptr);  // references come back in Process's output again
   }
 
+  // An exception ends the thread; the tracking thread rethrows it (Rethrow).
   void Run() {
+    try {
+      Loop();
+    } catch (...) {
+      std::lock_guard lock(mutex);
+      error = std::current_exception();
+      pending = 0;
+    }
+    changed.notify_all();
+    inputs.Close();
+    cpu_s = ThreadCpuSeconds();  // read after the join
+  }
+
+  void Rethrow() {
+    std::lock_guard lock(mutex);
+    if (error) std::rethrow_exception(error);
+  }
+
+  void Loop() {
+    bool keyframe_wanted = false;  // a demoted keyframe waits for the newest frame
     while (std::optional<Message> message = inputs.Pop()) {
       MapperOutput output;
+      const std::size_t behind = inputs.size();
       if (message->end_segment) {
+        keyframe_wanted = false;
         mapper->EndSegment(&output.events);
-      } else if (!message->input.is_keyframe && message->input.initialization == nullptr &&
-                 inputs.size() > 3) {
-        // Behind: skip tracing this non-keyframe to catch up (DSO's needToKetchupMapping).
       } else {
-        // A little behind: the extension's points (never used for poses) wait.
-        output = mapper->Process(message->input, /*with_extension=*/inputs.size() <= 1);
+        MapperInput& input = message->input;
+        if (input.initialization != nullptr) {
+          keyframe_wanted = false;
+        } else if (realtime && input.is_keyframe && behind > 0) {
+          input.is_keyframe = false;
+          keyframe_wanted = true;
+          stats.demoted_keyframes.fetch_add(1, std::memory_order_relaxed);
+        } else if (input.is_keyframe || (keyframe_wanted && behind == 0)) {
+          input.is_keyframe = true;
+          keyframe_wanted = false;
+        }
+        if (!input.is_keyframe && input.initialization == nullptr && behind > kCatchUpBacklog) {
+          stats.skipped_traces.fetch_add(1, std::memory_order_relaxed);
+        } else {
+          output = mapper->Process(input, Budget(behind, input.is_keyframe));
+        }
       }
-      {
-        std::lock_guard lock(mutex);
-        outputs.push_back(std::move(output));
-        --pending;
-      }
-      changed.notify_all();
+      Post(std::move(output), /*processed=*/true);
     }
+  }
+
+  BackEndBudget Budget(std::size_t behind, bool is_keyframe) {
+    const int level = shed_level.load(std::memory_order_relaxed);
+    BackEndBudget budget;
+    budget.densify =
+        ((!realtime && is_keyframe) || behind <= kDensifyBacklog) && level < kThrottleLevel;
+    if (level >= kPointBudgetLevel) budget.point_scale = kShedPointScale;
+    if (!budget.densify) stats.throttled_frames.fetch_add(1, std::memory_order_relaxed);
+    if (budget.point_scale < 1.0) {
+      stats.reduced_budget_frames.fetch_add(1, std::memory_order_relaxed);
+    }
+    return budget;
+  }
+
+  void Post(MapperOutput output, bool processed) {
+    {
+      std::lock_guard lock(mutex);
+      outputs.push_back(std::move(output));
+      if (processed) --pending;
+    }
+    changed.notify_all();
   }
 
   void Push(Message message) {
@@ -50,26 +127,39 @@ struct Odometry::Worker {
       std::lock_guard lock(mutex);
       ++pending;
     }
-    inputs.Push(std::move(message));
+    if (!inputs.Push(std::move(message))) {  // closed: the thread has failed
+      std::lock_guard lock(mutex);
+      --pending;
+    }
   }
 
   LocalMapper* mapper;
+  const bool realtime;
   BoundedQueue<Message> inputs;
   std::mutex mutex;
   std::condition_variable changed;
   std::deque<MapperOutput> outputs;  // guarded by mutex
   int pending = 0;                   // guarded by mutex: messages not yet processed
+  std::exception_ptr error;          // guarded by mutex
+  std::atomic<int> shed_level{0};    // set by the tracking thread
+  struct {
+    std::atomic<int> demoted_keyframes{0};
+    std::atomic<int> skipped_traces{0};
+    std::atomic<int> throttled_frames{0};
+    std::atomic<int> reduced_budget_frames{0};
+  } stats;
+  double cpu_s = 0.0;
   std::thread thread;
 };
 
 Odometry::Odometry(const OdometryOptions& options, PhotometricMode mode, bool threaded,
-                   std::unique_ptr<KeyframePointExtension> extension)
+                   std::unique_ptr<KeyframePointExtension> extension, bool realtime)
     : options_(options),
       mode_(mode),
       threaded_(threaded),
       tracker_(options, mode),
       mapper_(std::make_unique<LocalMapper>(options, mode, std::move(extension))) {
-  if (threaded_) worker_ = std::make_unique<Worker>(mapper_.get());
+  if (threaded_) worker_ = std::make_unique<Worker>(mapper_.get(), realtime);
 }
 
 Odometry::~Odometry() = default;
@@ -84,6 +174,7 @@ void Odometry::HandleMapperOutput(MapperOutput output, std::vector<OdometryEvent
 }
 
 void Odometry::DrainWorker(std::vector<OdometryEvent>* events, bool wait_for_reference) {
+  worker_->Rethrow();
   std::unique_lock lock(worker_->mutex);
   while (true) {
     while (!worker_->outputs.empty()) {
@@ -93,7 +184,10 @@ void Odometry::DrainWorker(std::vector<OdometryEvent>* events, bool wait_for_ref
       HandleMapperOutput(std::move(output), events);
       lock.lock();
     }
-    const bool waiting = wait_for_reference && !tracker_.has_reference() && worker_->pending > 0;
+    // Waiting: for a reference while the tracker has none or its pending keyframe's.
+    const bool waiting = wait_for_reference &&
+                         (!tracker_.has_reference() || tracker_.keyframe_pending()) &&
+                         worker_->pending > 0 && worker_->error == nullptr;
     if (!waiting) return;
     worker_->changed.wait(lock, [&] { return !worker_->outputs.empty() || worker_->pending == 0; });
   }
@@ -103,7 +197,15 @@ void Odometry::AddFrame(std::shared_ptr<const PreparedFrame> frame,
                         std::vector<OdometryEvent>* events) {
   MGSO_CHECK(frame != nullptr, "null frame");
   MGSO_CHECK(!finished_, "AddFrame after Finish");
-  if (threaded_) DrainWorker(events, /*wait_for_reference=*/false);
+  if (threaded_) {
+    DrainWorker(events, /*wait_for_reference=*/false);
+    if (tracker_.ReferenceStale(options_.wait_for_keyframe_flow_score)) {
+      Stopwatch waited;
+      DrainWorker(events, /*wait_for_reference=*/true);
+      ++stale_reference_waits_;
+      stale_reference_wait_s_ += waited.ElapsedSeconds();
+    }
+  }
   TrackStep step = tracker_.Track(frame);
   events->push_back(step.pose);
   if (step.segment_ended) events->push_back(SegmentStartEvent{tracker_.segment(), frame->id});
@@ -114,9 +216,11 @@ void Odometry::AddFrame(std::shared_ptr<const PreparedFrame> frame,
   }
   if (step.segment_ended) worker_->Push({MapperInput{}, true});
   if (step.to_mapper) worker_->Push({std::move(*step.to_mapper), false});
-  // Tracking cannot start a segment without its first reference: wait for it (once per
-  // segment); otherwise never wait.
-  if (step.awaiting_reference) DrainWorker(events, /*wait_for_reference=*/true);
+  // A new segment tracks against the initializer's provisional reference at once (DSO); the
+  // wait below only happens if a segment had no reference at all.
+  if (step.awaiting_reference && !tracker_.has_reference()) {
+    DrainWorker(events, /*wait_for_reference=*/true);
+  }
 }
 
 void Odometry::Finish(std::vector<OdometryEvent>* events) {
@@ -125,10 +229,16 @@ void Odometry::Finish(std::vector<OdometryEvent>* events) {
   if (threaded_) {
     {
       std::unique_lock lock(worker_->mutex);
-      worker_->changed.wait(lock, [&] { return worker_->pending == 0; });
+      worker_->changed.wait(lock,
+                            [&] { return worker_->pending == 0 || worker_->error != nullptr; });
     }
     DrainWorker(events, false);
-    worker_.reset();  // joins the thread; the mapper is ours again
+    worker_->Rethrow();
+    BackEndStats stats = back_end_stats();
+    worker_->Stop();  // joins the thread; the mapper is ours again
+    stats.cpu_s = worker_->cpu_s;
+    worker_.reset();
+    final_back_end_stats_ = stats;
   }
   mapper_->EndSegment(events);
 }
@@ -153,6 +263,29 @@ std::vector<TrajectoryEntry> Odometry::KeyframeTrajectory() const {
     out.push_back({k.frame_id, k.timestamp, k.segment, true, k.world_from_cam});
   }
   return out;
+}
+
+void Odometry::SetLoadShedding(int level) {
+  if (worker_ != nullptr) worker_->shed_level.store(level, std::memory_order_relaxed);
+}
+
+int Odometry::back_end_backlog() const {
+  return worker_ != nullptr ? static_cast<int>(worker_->inputs.size()) : 0;
+}
+
+BackEndStats Odometry::back_end_stats() const {
+  BackEndStats s;
+  if (worker_ != nullptr) {
+    s.demoted_keyframes = worker_->stats.demoted_keyframes.load(std::memory_order_relaxed);
+    s.skipped_traces = worker_->stats.skipped_traces.load(std::memory_order_relaxed);
+    s.throttled_frames = worker_->stats.throttled_frames.load(std::memory_order_relaxed);
+    s.reduced_budget_frames = worker_->stats.reduced_budget_frames.load(std::memory_order_relaxed);
+  } else {
+    s = final_back_end_stats_;
+  }
+  s.stale_reference_waits = stale_reference_waits_;
+  s.stale_reference_wait_s = stale_reference_wait_s_;
+  return s;
 }
 
 OdometryStats Odometry::stats() const {

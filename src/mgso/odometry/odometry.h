@@ -48,6 +48,18 @@ struct OdometryStats {
   int window_size = 0;
 };
 
+// What the threaded back end left out to keep up (Odometry::Worker).
+struct BackEndStats {
+  int demoted_keyframes = 0;      // asked for while newer frames waited (DSO's catch-up)
+  int skipped_traces = 0;         // non-keyframes not traced (more than 3 frames behind)
+  int throttled_frames = 0;       // processed without the optional densification
+  int reduced_budget_frames = 0;  // processed with a reduced window point budget
+  double cpu_s = 0.0;             // CPU time of the back-end thread (known after Finish)
+  // The tracker waited for a keyframe's reference (wait_for_keyframe_flow_score).
+  int stale_reference_waits = 0;
+  double stale_reference_wait_s = 0.0;
+};
+
 class Odometry {
  public:
   // threaded: the window optimization runs in its own thread and hands new tracking
@@ -56,8 +68,10 @@ class Odometry {
   // for bit.
   // `extension` (optional): MGSO's densification of the keyframes' point clouds, owned by
   // the mapper (see KeyframePointExtension); it does not change the trajectory.
+  // `realtime` (threaded only): frames arrive at the camera's rate, and the back end
+  // catches up by DSO's rule (only the newest frame becomes a keyframe; see Worker).
   Odometry(const OdometryOptions& options, PhotometricMode mode, bool threaded = false,
-           std::unique_ptr<KeyframePointExtension> extension = nullptr);
+           std::unique_ptr<KeyframePointExtension> extension = nullptr, bool realtime = false);
   ~Odometry();
   Odometry(const Odometry&) = delete;
   Odometry& operator=(const Odometry&) = delete;
@@ -74,6 +88,14 @@ class Odometry {
   std::vector<TrajectoryEntry> Trajectory() const;
   std::vector<TrajectoryEntry> KeyframeTrajectory() const;
   OdometryStats stats() const;
+  // The next frame goes to the initializer: nothing can be tracked until a segment starts.
+  bool initializing() const { return tracker_.initializing(); }
+  // Threaded: the system's load-shedding level (0 none; 2 throttles the densification, 3
+  // also halves the window's point budget; see Worker), the frames waiting for the back
+  // end, and what it left out so far. Tracking thread; no-ops when not threaded.
+  void SetLoadShedding(int level);
+  int back_end_backlog() const;
+  BackEndStats back_end_stats() const;
   // Tracking-thread timings and mapping timings (merged).
   TimingStats timing() const;
   const OdometryOptions& options() const { return options_; }
@@ -92,6 +114,9 @@ class Odometry {
   std::unique_ptr<LocalMapper> mapper_;  // owned by the worker thread when threaded
   std::unique_ptr<Worker> worker_;
   bool finished_ = false;
+  BackEndStats final_back_end_stats_;
+  int stale_reference_waits_ = 0;  // tracking thread
+  double stale_reference_wait_s_ = 0.0;
 };
 
 }  // namespace mgso::odometry

@@ -1,5 +1,7 @@
 #include "mgso/odometry/odometry_options.h"
 
+#include <cmath>
+
 namespace mgso::odometry {
 
 void OdometryOptions::Validate() const {
@@ -12,6 +14,8 @@ void OdometryOptions::Validate() const {
           "must be in [0, 1)");
   Require(initialization_failure_rmse.size() == 3, "initialization_failure_rmse",
           "needs 3 values (2nd, 3rd, 4th keyframe)");
+  Require(std::isfinite(wait_for_keyframe_flow_score) && wait_for_keyframe_flow_score >= 0,
+          "wait_for_keyframe_flow_score", "must be finite and non-negative");
   selection.Validate();
   tracker.Validate();
   keyframe.Validate();

@@ -33,6 +33,11 @@ struct OdometryOptions {
   // Window RMSE above which the initialization is deemed failed, at the 2nd, 3rd and 4th
   // keyframe of a segment (DSO's 20, 13, 9).
   std::vector<double> initialization_failure_rmse = {20.0, 13.0, 9.0};
+  // Threaded (MGSO): while a keyframe asked for has not come back from the back end, the
+  // tracker tracks against the older reference; once the keyframe rule's flow score against
+  // it exceeds this, the tracker waits for the new reference instead of tracking ever
+  // farther from the old one (a tracking loss costs a whole new segment). 0: never waits.
+  double wait_for_keyframe_flow_score = 3.0;
 
   PixelSelectorOptions selection;
   CoarseTrackerOptions tracker;
@@ -56,6 +61,7 @@ struct OdometryOptions {
     v("min_good_residuals_for_marginalization", min_good_residuals_for_marginalization);
     v("min_idepth_hessian_for_marginalization", min_idepth_hessian_for_marginalization);
     v("initialization_failure_rmse", initialization_failure_rmse);
+    v("wait_for_keyframe_flow_score", wait_for_keyframe_flow_score);
     v("selection", selection);
     v("tracker", tracker);
     v("keyframe", keyframe);

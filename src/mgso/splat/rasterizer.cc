@@ -479,6 +479,11 @@ Rasterizer::Rasterizer(RasterOptions options)
 
 Rasterizer::~Rasterizer() = default;
 
+void Rasterizer::SetNumThreads(int n) {
+  options_.num_threads = n;
+  pool_ = std::make_unique<ThreadPool>(n);
+}
+
 // (The parallel loops' lambdas capture at most two references, which std::function stores
 // without allocating.)
 void Rasterizer::PackRecords(const ProjectedGaussians& g) {

@@ -70,6 +70,8 @@ class Rasterizer {
   // The binning of the last Forward (tile lists, instance counts).
   const TileBinning& binning() const { return binning_; }
   int num_threads() const { return pool_->num_threads(); }
+  // A new pool of n threads (0: one per hardware thread), e.g. all cores once a stream ends.
+  void SetNumThreads(int n);
 
   // Per depth rank: what the tile loops read, in one cache line.
   struct alignas(64) GaussianRecord {

@@ -26,6 +26,12 @@ Renderer::Renderer(RenderOptions options)
   options_.Validate();
 }
 
+void Renderer::SetNumThreads(int n) {
+  options_.num_threads = n;
+  pool_ = std::make_unique<ThreadPool>(n);
+  rasterizer_.SetNumThreads(n);
+}
+
 const RenderOutput& Renderer::Render(const Gaussians& gaussians, const View& view) {
   ProjectGaussians(gaussians, view, options_.projection, &projected_, pool_.get());
   rasterizer_.Forward(projected_, &output_);

@@ -54,6 +54,9 @@ class Renderer {
   // ∂L/∂ of the projected quantities from the last Backward (incl. AbsGS's statistic).
   const ProjectedGradients& projected_gradients() const { return projected_grads_; }
   const RenderOptions& options() const { return options_; }
+  // New pools of n threads for the projection and the rasterizer (0: one per hardware
+  // thread). Results do not depend on it beyond float summation order.
+  void SetNumThreads(int n);
 
  private:
   RenderOptions options_;

@@ -2,22 +2,30 @@
 // The MGSO system end to end (the `mgso run` command): the odometry tracks every frame and
 // its events feed the online Gaussian mapper, which trains the 3DGS map while frames arrive.
 //
-// Threads and what each owns:
-//   reader    the dataset and the FramePreparer: reads frames in order, undistorts and
-//             builds their pyramids, and hands them to the tracker through a bounded queue.
-//             In real-time mode it releases frame i at start + (t_i − t_0) by the wall
-//             clock and drops it (counted) when the queue is full: the tracker could not
-//             keep up, as DSO's real-time mode skips frames.
-//   tracking  (the caller's thread) the odometry: tracking, window optimization and the
-//             MGSO point cloud, in one thread (the odometry's deterministic mode, so its
-//             results do not depend on the machine's load); it posts every event to the
-//             mapper's queue with TryPush and never waits for the mapper.
-//   mapping   the mapping::Mapper: takes the events that arrived (keyframes, pose updates,
-//             final poses and points) and trains one iteration at a time in between.
+// Two runners share the components, the event routing and the finish (slam_runners.h):
+//
+// Threaded (the default; the real-time path). Threads and what each owns:
+//   reader    the dataset and the FramePreparer (frame_reader.h): reads, undistorts and
+//             builds pyramids, releases frames at their time in real-time mode and drops
+//             (counts) a frame that finds the tracker's queue full.
+//   tracking  (the caller's thread) the odometry's front end: coarse tracking against the
+//             newest keyframe, the keyframe decision, initialization; the load-shedding
+//             level (load_shedding.h); posts events to the mapper without ever waiting.
+//   back end  the odometry's window (odometry::Odometry, threaded): candidate tracing,
+//             keyframes, window optimization, activation, marginalization, then the MGSO
+//             densification; catches up as DSO does (only the newest frame becomes a
+//             keyframe) and hands each new tracking reference over as soon as it exists.
+//   mapping   the mapping::Mapper at the lowest scheduling class (run.mapper_priority):
+//             takes the events that arrived and trains one iteration at a time in between;
+//             pauses while the system sheds load.
+// After the stream the caller's thread runs the final iterations with every core.
+//
+// Inline (`deterministic`): reader, odometry (single-thread mode), mapper in the caller's
+// thread in turn, with run.iterations_per_frame training iterations after each frame: the
+// result repeats bit for bit.
+//
 // The threads share nothing mutable: frames (shared immutable PreparedFrame) and events
-// travel as values through util::BoundedQueue. `deterministic` runs all three in the
-// caller's thread, with a fixed number of training iterations after each frame: the result
-// repeats bit for bit.
+// travel as values through util::BoundedQueue; counters are atomics.
 
 #include <atomic>
 #include <string>
@@ -29,6 +37,7 @@
 #include "mgso/odometry/odometry.h"
 #include "mgso/splat/gaussians.h"
 #include "mgso/system/config.h"
+#include "mgso/system/load_shedding.h"
 #include "mgso/util/options.h"
 #include "mgso/util/progress.h"
 #include "mgso/util/timer.h"
@@ -39,25 +48,41 @@ namespace mgso::system {
 struct RunSettings {
   // Training iterations on the output map after the last frame (0: none).
   int final_iterations = 1000;
+  // Render threads of the final iterations in the threaded runner (0: every core; the
+  // deterministic runner keeps mapping.trainer.render.num_threads).
+  int final_threads = 0;
   // Frames the reader may hold ahead of the tracker.
   int frame_queue = 32;
-  // Events the tracker may post ahead of the mapper (beyond it they are dropped, counted).
+  // Events the tracker may post ahead of the mapper. When full, per-frame pose events are
+  // dropped (counted); events that carry keyframes wait in the tracker, in order.
   int event_queue = 4096;
+  // Scheduling class of the mapping thread while frames arrive: idle (SCHED_IDLE: it runs
+  // only on CPU time no other thread wants), nice19, nice10, or normal.
+  std::string mapper_priority = "idle";
+  // Real time: while a segment initializes, the initializer takes the newest frame and
+  // passes over older ones (counted in initializer_skipped_frames); false: every frame in
+  // order (a slow initializer then fills the frame queue).
+  bool initializer_takes_newest = false;
   // Deterministic mode only: training iterations after each frame.
   int iterations_per_frame = 3;
   // Evaluation against the input frames: every eval_every-th frame (the paper: 5), and how
   // many of them are written as render | input images.
   int eval_every = 5;
   int renders = 3;
+  LoadSheddingOptions shedding;
 
   template <class V>
   void VisitFields(V&& v) {
     v("final_iterations", final_iterations);
+    v("final_threads", final_threads);
     v("frame_queue", frame_queue);
     v("event_queue", event_queue);
+    v("mapper_priority", mapper_priority);
+    v("initializer_takes_newest", initializer_takes_newest);
     v("iterations_per_frame", iterations_per_frame);
     v("eval_every", eval_every);
     v("renders", renders);
+    v("shedding", shedding);
   }
   void Validate() const;  // InputError naming "run.<field>"
 };
@@ -87,6 +112,27 @@ struct SlamRunOptions {
   const std::atomic<bool>* stop = nullptr;
 };
 
+// Per-frame tracking latency: from the frame's release (its due time in real time) to the
+// end of its tracking, queueing included; in the inline runner, the frame's own work.
+struct LatencySummary {
+  int frames = 0;
+  double p50_ms = 0.0;
+  double p95_ms = 0.0;
+  double max_ms = 0.0;
+  double mean_ms = 0.0;
+};
+LatencySummary SummarizeLatencies(std::vector<double> latencies_ms);
+
+// CPU time each thread used (CLOCK_THREAD_CPUTIME_ID), seconds; 0 for threads the runner
+// did not have.
+struct ThreadCpu {
+  double reader_s = 0.0;
+  double tracking_s = 0.0;
+  double back_end_s = 0.0;
+  double mapping_s = 0.0;  // during the stream
+  double final_s = 0.0;    // the final iterations (wall time, every core)
+};
+
 struct SlamRunResult {
   std::vector<odometry::TrajectoryEntry> trajectory;  // every tracked frame, final poses
   std::vector<odometry::TrajectoryEntry> keyframes;
@@ -101,18 +147,27 @@ struct SlamRunResult {
   int frames_tracked_in = 0;  // handed to the tracker
   int dropped_frames = 0;     // real-time: not tracked because the tracker was behind
   int unreadable_frames = 0;
-  int dropped_events = 0;  // the mapper's queue was full
+  // Threaded: frames the initializer passed over for a newer one (never trackable: no
+  // segment had started). Not among dropped_frames.
+  int initializer_skipped_frames = 0;
+  int dropped_events = 0;   // pose events dropped because the mapper's queue was full
+  int deferred_events = 0;  // keyframe events that waited in the tracker for room
   int mapping_iterations = 0;
-  int final_iterations = 0;  // of them, after the last frame
+  int final_iterations = 0;      // of them, after the last frame
+  double mapper_paused_s = 0.0;  // the mapper waited while the system shed load
   double wall_s = 0.0;
   double tracking_s = 0.0;    // tracking thread busy time
   double stream_s = 0.0;      // from the first frame's release to the last frame tracked
   bool interrupted = false;   // stopped by SlamRunOptions::stop
   double tracking_fps = 0.0;  // frames tracked per second of tracking-thread time
+  LatencySummary latency;
+  ThreadCpu cpu;
+  LoadSheddingStats shedding;
+  odometry::BackEndStats back_end;
 };
 
-// Validates the config (InputError). Reports progress (frames, fps, keyframes, Gaussians,
-// mapping iterations/s) when given.
+// Validates the config (InputError). Reports progress (frames, keyframes, Gaussians,
+// mapping iterations/s, dropped frames, shedding level) when given.
 SlamRunResult RunSlam(io::Dataset& dataset, const SlamConfig& config, const SlamRunOptions& options,
                       ProgressReporter* progress);
 

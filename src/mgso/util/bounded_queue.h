@@ -49,6 +49,20 @@ class BoundedQueue {
     return true;
   }
 
+  // Never blocks, not even on the lock: moves `value` in and returns true when the queue
+  // has room and no other thread holds the lock; otherwise leaves `value` as it was and
+  // returns false. For a producer that must not wait on a low-priority consumer (one
+  // preempted inside Pop would otherwise hold the producer up).
+  bool TryMoveIn(T& value) {
+    {
+      std::unique_lock lock(mutex_, std::try_to_lock);
+      if (!lock.owns_lock() || closed_ || items_.size() >= capacity_) return false;
+      items_.push_back(std::move(value));
+    }
+    not_empty_.notify_one();
+    return true;
+  }
+
   // Never blocks: when full, the oldest item is discarded to make room. Returns the number
   // of items discarded (0 or 1); returns 0 and drops `value` if closed.
   std::size_t PushDropOldest(T value) {

@@ -31,6 +31,21 @@ TEST(BoundedQueue, PushDropOldestDiscardsFront) {
   EXPECT_EQ(queue.TryPop(), 3);
 }
 
+TEST(BoundedQueue, TryMoveInKeepsTheValueWhenFullOrClosed) {
+  BoundedQueue<std::unique_ptr<int>> queue(1);
+  auto first = std::make_unique<int>(1);
+  EXPECT_TRUE(queue.TryMoveIn(first));
+  EXPECT_EQ(first, nullptr);  // moved in
+  auto second = std::make_unique<int>(2);
+  EXPECT_FALSE(queue.TryMoveIn(second));  // full
+  ASSERT_NE(second, nullptr);
+  EXPECT_EQ(*second, 2);
+  EXPECT_EQ(**queue.TryPop(), 1);
+  queue.Close();
+  EXPECT_FALSE(queue.TryMoveIn(second));  // closed
+  EXPECT_NE(second, nullptr);
+}
+
 TEST(BoundedQueue, MovesOnlyTypes) {
   BoundedQueue<std::unique_ptr<int>> queue(1);
   EXPECT_TRUE(queue.Push(std::make_unique<int>(7)));

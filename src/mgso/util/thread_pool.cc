@@ -16,9 +16,30 @@ struct ThreadPool::Impl {
   tbb::task_arena arena;
 };
 
+namespace {
+
+// oneTBB is not built with ThreadSanitizer, so its joins would look like races in the code
+// that runs on its workers: under TSan a pool's default size is one thread (everything
+// inline). Explicit sizes are kept.
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizingThreads = true;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+constexpr bool kSanitizingThreads = true;
+#else
+constexpr bool kSanitizingThreads = false;
+#endif
+#else
+constexpr bool kSanitizingThreads = false;
+#endif
+
+}  // namespace
+
 ThreadPool::ThreadPool(int num_threads) {
   if (num_threads <= 0) {
-    num_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    num_threads = kSanitizingThreads
+                      ? 1
+                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   }
   num_threads_ = num_threads;
   if (num_threads_ > 1) impl_ = std::make_unique<Impl>(num_threads_);

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include <sys/resource.h>
+#include <time.h>
 
 namespace mgso {
 
@@ -11,6 +12,12 @@ double PeakRssMb() {
   rusage usage{};
   if (getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
   return static_cast<double>(usage.ru_maxrss) * 1024.0 / 1e6;  // ru_maxrss is in KiB (Linux)
+}
+
+double ThreadCpuSeconds() {
+  timespec t{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return 0.0;
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 void TimingStats::Add(std::string_view name, double ms) {

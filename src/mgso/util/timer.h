@@ -54,6 +54,10 @@ class TimingStats {
 // The process's peak resident set size so far, in MB (10⁶ bytes); 0 where unknown.
 double PeakRssMb();
 
+// CPU time the calling thread has used, in seconds (CLOCK_THREAD_CPUTIME_ID; 0 if the
+// clock is unavailable).
+double ThreadCpuSeconds();
+
 class ScopedTimer {
  public:
   ScopedTimer(TimingStats& stats, std::string_view name) : stats_(stats), name_(name) {}

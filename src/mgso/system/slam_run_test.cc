@@ -1,0 +1,138 @@
+#include "mgso/system/slam_run.h"
+
+#include <map>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "mgso/synth/synthetic_dataset.h"
+#include "mgso/system/odometry_run.h"
+#include "mgso/testing/expect_error.h"
+
+namespace mgso::system {
+namespace {
+
+TEST(SummarizeLatencies, NearestRankPercentiles) {
+  std::vector<double> latencies;
+  for (int i = 100; i >= 1; --i) latencies.push_back(i);  // 1..100 ms, unsorted
+  const LatencySummary s = SummarizeLatencies(latencies);
+  EXPECT_EQ(s.frames, 100);
+  EXPECT_DOUBLE_EQ(s.p50_ms, 50.0);
+  EXPECT_DOUBLE_EQ(s.p95_ms, 95.0);
+  EXPECT_DOUBLE_EQ(s.max_ms, 100.0);
+  EXPECT_DOUBLE_EQ(s.mean_ms, 50.5);
+}
+
+TEST(SummarizeLatencies, FewAndNoFrames) {
+  const LatencySummary one = SummarizeLatencies({7.0});
+  EXPECT_DOUBLE_EQ(one.p50_ms, 7.0);
+  EXPECT_DOUBLE_EQ(one.p95_ms, 7.0);
+  // 20 frames: the 95th percentile is the 19th smallest, so one slow frame does not count.
+  std::vector<double> twenty(19, 10.0);
+  twenty.push_back(500.0);
+  EXPECT_DOUBLE_EQ(SummarizeLatencies(twenty).p95_ms, 10.0);
+  twenty.push_back(500.0);  // 21 frames: the 20th smallest is a slow one
+  EXPECT_DOUBLE_EQ(SummarizeLatencies(twenty).p95_ms, 500.0);
+  const LatencySummary none = SummarizeLatencies({});
+  EXPECT_EQ(none.frames, 0);
+  EXPECT_DOUBLE_EQ(none.p95_ms, 0.0);
+}
+
+TEST(RunSettings, RejectsUnknownMapperPriorityAndBadThreads) {
+  RunSettings settings;
+  settings.mapper_priority = "realtime";
+  testing::ExpectInputError([&] { settings.Validate(); }, {"run.mapper_priority"});
+  settings = RunSettings{};
+  settings.final_threads = -1;
+  testing::ExpectInputError([&] { settings.Validate(); }, {"run.final_threads"});
+  settings = RunSettings{};
+  settings.shedding.points_backlog = 1;
+  testing::ExpectInputError([&] { settings.Validate(); }, {"run.shedding.points_backlog"});
+}
+
+// A synthetic sequence rendered once and served from memory, so that real-time playback is
+// paced by the clock alone (rendering a frame takes longer than its period).
+class MemoryDataset : public io::Dataset {
+ public:
+  explicit MemoryDataset(const synth::SynthOptions& options) : source_(options) {
+    for (int i = 0; i < *source_.size(); ++i) frames_.push_back(source_.ReadFrame(i));
+  }
+  const io::SequenceInfo& info() const override { return source_.info(); }
+  std::optional<int> size() const override { return static_cast<int>(frames_.size()); }
+  io::Frame ReadFrame(int index) override { return frames_.at(static_cast<std::size_t>(index)); }
+  const std::vector<io::TimedPose>& ground_truth() const override { return source_.ground_truth(); }
+
+ private:
+  synth::SyntheticDataset source_;
+  std::vector<io::Frame> frames_;
+};
+
+// The real-time path on a stream three times faster than its timestamps (frames every
+// 11 ms at 320×240): the back end falls behind and catches up by DSO's rule, the tracker
+// keeps tracking every frame it gets, and the trajectory stays consistent and accurate.
+TEST(RunSlam, ThreadedRealTimeCatchesUpAndKeepsTheTrajectoryConsistent) {
+  synth::SynthOptions synth;
+  synth.frames = 90;
+  synth.width = 320;
+  synth.height = 240;
+  synth.threads = 2;
+  MemoryDataset dataset(synth);
+  SlamConfig config;
+  config.run.final_iterations = 0;
+  SlamRunOptions options;
+  options.realtime = true;
+  options.fps = 90.0;
+  const SlamRunResult result = RunSlam(dataset, config, options, nullptr);
+
+  EXPECT_EQ(result.frames_read, 90);
+  EXPECT_EQ(result.odometry_stats.segments, 1);
+  // The back end could not make every keyframe in time: it made the newest frames
+  // keyframes or skipped traces instead.
+  EXPECT_GT(result.back_end.demoted_keyframes + result.back_end.skipped_traces, 0);
+  EXPECT_GT(result.back_end.cpu_s, 0.0);
+  EXPECT_GE(result.keyframes.size(), 4u);
+
+  // Every keyframe is a tracked frame at the same pose (promoted frames included), and no
+  // other frame claims to be one.
+  std::map<int, const odometry::TrajectoryEntry*> by_timestamp_ms;
+  for (const odometry::TrajectoryEntry& e : result.trajectory) {
+    by_timestamp_ms[static_cast<int>(std::lround(e.timestamp * 1e3))] = &e;
+  }
+  int keyframes_in_trajectory = 0;
+  for (const odometry::TrajectoryEntry& e : result.trajectory)
+    keyframes_in_trajectory += e.is_keyframe;
+  EXPECT_EQ(keyframes_in_trajectory, static_cast<int>(result.keyframes.size()));
+  for (const odometry::TrajectoryEntry& k : result.keyframes) {
+    const auto it = by_timestamp_ms.find(static_cast<int>(std::lround(k.timestamp * 1e3)));
+    ASSERT_NE(it, by_timestamp_ms.end()) << "keyframe at " << k.timestamp << " s not tracked";
+    EXPECT_TRUE(it->second->is_keyframe);
+    EXPECT_LT((it->second->world_from_cam.translation() - k.world_from_cam.translation()).norm(),
+              1e-9);
+  }
+
+  // At 320×240 the threaded window is far less accurate than the inline one (measured on
+  // this sequence: 0.5 % deterministic, 5–9 % threaded at 1–3× speed; at 640×480 both are
+  // 0.03–0.04 %), so the bound only catches broken poses (a mis-placed promoted keyframe or
+  // placeholder gives tens of percent or a lost track).
+  nlohmann::json metrics;
+  AddTrajectoryMetrics(result.trajectory, dataset.ground_truth(), 0.01, &metrics);
+  ASSERT_TRUE(metrics.contains("ate_percent_of_path"));
+  EXPECT_LT(metrics["ate_percent_of_path"].get<double>(), 15.0);
+
+  // Accounting: a latency per frame handed to the tracker, a shedding level per frame it
+  // tracked (the initializer's passed-over frames have neither).
+  EXPECT_EQ(result.latency.frames, result.frames_tracked_in);
+  EXPECT_LE(result.latency.p50_ms, result.latency.p95_ms);
+  EXPECT_LE(result.latency.p95_ms, result.latency.max_ms);
+  int shed_frames = 0;
+  for (int n : result.shedding.frames_at_level) shed_frames += n;
+  EXPECT_EQ(shed_frames, result.frames_tracked_in);
+  EXPECT_EQ(result.frames_tracked_in + result.dropped_frames + result.initializer_skipped_frames,
+            result.frames_read);
+  EXPECT_GT(result.cpu.tracking_s, 0.0);
+  EXPECT_GT(result.cpu.reader_s, 0.0);
+}
+
+}  // namespace
+}  // namespace mgso::system

@@ -1,0 +1,53 @@
+#pragma once
+// Inside RunSlam (slam_run.h): the components of one run, what both runners share (event
+// routing into points.ply, the final iterations, the result), and the two runners.
+
+#include <memory>
+#include <vector>
+
+#include "mgso/system/frame_reader.h"
+#include "mgso/system/slam_run.h"
+
+namespace mgso::system::detail {
+
+// The components of one run, built for either runner.
+struct SlamParts {
+  // threaded: the odometry's back end in its own thread (the threaded runner).
+  SlamParts(io::Dataset& dataset, const SlamConfig& config, const SlamRunOptions& options,
+            bool threaded);
+
+  bool Stopped() const;
+  // Keeps the final points of the keyframes among `events` (points.ply).
+  void CollectPoints(const std::vector<odometry::OdometryEvent>& events);
+
+  const SlamConfig& config;
+  const SlamRunOptions& options;
+  ReaderCounts counts;
+  FrameReader reader;
+  odometry::Odometry odometry;
+  mapping::Mapper mapper;
+  SlamRunResult result;
+  std::vector<double> latencies_ms;  // per frame handed to the tracker
+};
+
+// What the mapping thread publishes for the tracker's progress line (the mapper itself
+// belongs to the mapping thread alone).
+struct MapperProgress {
+  std::atomic<int> iterations{0};
+  std::atomic<int> gaussians{0};
+  void Publish(const mapping::Mapper& mapper);
+};
+
+std::string ProgressText(const SlamParts& parts, const MapperProgress& mapper, double mapping_rate,
+                         int shed_level);
+
+// Reader, odometry and mapper in turn in the caller's thread (deterministic).
+void RunInline(SlamParts& parts, ProgressReporter* progress);
+// Reader, tracking (the caller), back end and mapping threads (the real-time path).
+void RunThreaded(SlamParts& parts, ProgressReporter* progress);
+
+// After the stream: run.final_iterations on the output map (none once stopped), with
+// `render_threads` (0: every core) unless negative (keep the configured count).
+void RunFinalIterations(SlamParts& parts, int render_threads);
+
+}  // namespace mgso::system::detail

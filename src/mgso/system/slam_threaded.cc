@@ -1,0 +1,219 @@
+// The threaded runner of `mgso run`, the real-time path (threads and ownership:
+// slam_run.h). The tracking thread never waits: not for the back end (it tracks against the
+// newest reference it has), not for the mapper (events go through EventPipe), and it sheds
+// load in a stated order (load_shedding.h) before the reader has to drop a frame.
+
+#include <algorithm>
+#include <chrono>
+#include <deque>
+#include <exception>
+#include <optional>
+#include <thread>
+
+#include <sched.h>
+#include <spdlog/spdlog.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include "mgso/system/slam_runners.h"
+#include "mgso/util/bounded_queue.h"
+
+namespace mgso::system::detail {
+namespace {
+
+using namespace std::chrono_literals;
+using EventQueue = BoundedQueue<odometry::OdometryEvent>;
+
+// The mapping thread's scheduling class (run.mapper_priority), best effort: without the
+// permission nothing changes. Linux applies both to the calling thread alone.
+void SetThisThreadsPriority(const std::string& priority) {
+  if (priority == "normal") return;
+  if (priority == "idle") {
+    sched_param param{};
+    param.sched_priority = 0;
+    if (sched_setscheduler(0, SCHED_IDLE, &param) != 0) {
+      spdlog::debug("could not put the mapping thread in SCHED_IDLE");
+    }
+    return;
+  }
+  const int nice_value = priority == "nice19" ? 19 : 10;
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), nice_value) != 0) {
+    spdlog::debug("could not lower the mapping thread's priority");
+  }
+}
+
+bool CarriesKeyframes(const odometry::OdometryEvent& event) {
+  return !std::holds_alternative<odometry::FramePoseEvent>(event);
+}
+
+// The tracker's side of the event queue. Never blocks: a full queue (or one whose lock the
+// low-priority mapper holds) drops per-frame pose events, counted, and keeps the events
+// that carry keyframes here, in order, until there is room; they are never dropped.
+class EventPipe {
+ public:
+  explicit EventPipe(EventQueue& queue) : queue_(queue) {}
+
+  void Post(odometry::OdometryEvent event) {
+    Flush();
+    if (held_.empty() && queue_.TryMoveIn(event)) return;
+    if (!CarriesKeyframes(event)) {
+      ++dropped_pose_events_;
+      return;
+    }
+    held_.push_back(std::move(event));
+    ++deferred_;
+  }
+
+  // Moves held events into the queue while it has room.
+  void Flush() {
+    while (!held_.empty() && queue_.TryMoveIn(held_.front())) held_.pop_front();
+  }
+
+  // After the stream: delivers every held event, waiting for room (the mapper is running).
+  void FlushBlocking() {
+    while (!held_.empty()) {
+      if (!queue_.Push(std::move(held_.front()))) break;  // closed: the mapper has failed
+      held_.pop_front();
+    }
+  }
+
+  int dropped_pose_events() const { return dropped_pose_events_; }
+  int deferred() const { return deferred_; }
+
+ private:
+  EventQueue& queue_;
+  std::deque<odometry::OdometryEvent> held_;
+  int dropped_pose_events_ = 0;
+  int deferred_ = 0;
+};
+
+// GCC 12 reports a null dereference inside std::optional<std::variant<…>>'s destructor
+// as TryPop's result is destroyed (a known false positive of -Wnull-dereference).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+// The mapping thread's body while frames arrive: events as they come, one training
+// iteration in between, none while the system sheds load.
+void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const std::atomic<int>& shed_level,
+                   MapperProgress& progress, double* paused_s) {
+  for (;;) {
+    while (std::optional<odometry::OdometryEvent> event = events.TryPop()) mapper.Handle(*event);
+    if (events.closed() && events.size() == 0) break;  // the tracker has finished
+    if (shed_level.load(std::memory_order_relaxed) >= kShedMapper) {
+      Stopwatch paused;
+      if (std::optional<odometry::OdometryEvent> event = events.PopFor(5ms)) mapper.Handle(*event);
+      *paused_s += paused.ElapsedSeconds();
+      continue;
+    }
+    if (mapper.TrainStep()) {
+      progress.Publish(mapper);
+      continue;
+    }
+    // Nothing to train on yet: wait for the next event.
+    if (std::optional<odometry::OdometryEvent> event = events.PopFor(20ms)) mapper.Handle(*event);
+  }
+}
+#pragma GCC diagnostic pop
+
+}  // namespace
+
+void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
+  const SlamConfig& config = parts.config;
+  SlamRunResult& result = parts.result;
+  BoundedQueue<TimedFrame> frames(static_cast<std::size_t>(config.run.frame_queue));
+  EventQueue events(static_cast<std::size_t>(config.run.event_queue));
+  std::atomic<int> shed_level{0};
+  MapperProgress mapper_progress;
+  std::exception_ptr reader_error, mapper_error;
+
+  // Reader → tracker: a bounded queue; in real time a frame that finds it full is dropped.
+  std::jthread reader_thread([&] {
+    try {
+      parts.reader.Run([&](TimedFrame frame) {
+        if (!parts.options.realtime) return frames.Push(std::move(frame));
+        if (!frames.TryPush(std::move(frame))) ++parts.counts.dropped;
+        return !frames.closed();
+      });
+    } catch (...) {
+      reader_error = std::current_exception();
+    }
+    result.cpu.reader_s = ThreadCpuSeconds();  // read after the join
+    frames.Close();
+  });
+  std::jthread mapper_thread([&] {
+    SetThisThreadsPriority(config.run.mapper_priority);
+    try {
+      RunMapperLoop(parts.mapper, events, shed_level, mapper_progress, &result.mapper_paused_s);
+    } catch (...) {
+      mapper_error = std::current_exception();
+    }
+    result.cpu.mapping_s = ThreadCpuSeconds();  // read after the join
+    events.Close();                             // the tracker's posts fail fast from now on
+  });
+  // If tracking throws, the queues are closed before the threads are joined (members are
+  // destroyed in reverse order), so neither thread stays blocked.
+  struct CloseOnExit {
+    BoundedQueue<TimedFrame>& frames;
+    EventQueue& events;
+    ~CloseOnExit() {
+      frames.Close();
+      events.Close();
+    }
+  } close_on_exit{frames, events};
+
+  const double cpu_start = ThreadCpuSeconds();
+  LoadShedding shedding(config.run.shedding);
+  EventPipe pipe(events);
+  std::vector<odometry::OdometryEvent> out;
+  auto post_events = [&] {
+    parts.CollectPoints(out);
+    for (odometry::OdometryEvent& event : out) pipe.Post(std::move(event));
+    out.clear();
+  };
+  Stopwatch stream;
+  while (std::optional<TimedFrame> timed = frames.Pop()) {
+    if (parts.Stopped()) break;
+    // Real time: until a segment starts no frame can be tracked; the initializer, which
+    // costs more than a frame period on a slow CPU, takes the newest frame and passes over
+    // older ones (DSO's live wrappers keep a camera queue of one frame for the same reason).
+    if (config.run.initializer_takes_newest && parts.options.realtime &&
+        parts.odometry.initializing() && frames.size() > 0) {
+      ++result.initializer_skipped_frames;
+      continue;
+    }
+    const int level = shedding.Update(static_cast<int>(frames.size()));
+    shed_level.store(level, std::memory_order_relaxed);
+    parts.odometry.SetLoadShedding(level);
+    Stopwatch busy;
+    parts.odometry.AddFrame(std::move(timed->frame), &out);
+    post_events();
+    result.tracking_s += busy.ElapsedSeconds();
+    parts.latencies_ms.push_back(
+        std::chrono::duration<double, std::milli>(SteadyClock::now() - timed->released).count());
+    ++result.frames_tracked_in;
+    if (progress != nullptr) {
+      const double rate =
+          mapper_progress.iterations.load() / std::max(1e-3, stream.ElapsedSeconds());
+      progress->Update(result.frames_tracked_in, ProgressText(parts, mapper_progress, rate, level));
+    }
+  }
+  frames.Close();  // wakes a reader blocked on a full queue after a stop
+  reader_thread.join();
+  shed_level.store(0, std::memory_order_relaxed);
+  parts.odometry.SetLoadShedding(0);
+  parts.odometry.Finish(&out);  // waits for the back end
+  post_events();
+  pipe.FlushBlocking();
+  result.stream_s = stream.ElapsedSeconds();
+  result.cpu.tracking_s = ThreadCpuSeconds() - cpu_start;
+  events.Close();
+  mapper_thread.join();
+  result.dropped_events = pipe.dropped_pose_events();
+  result.deferred_events = pipe.deferred();
+  result.shedding = shedding.stats();
+  if (reader_error) std::rethrow_exception(reader_error);
+  if (mapper_error) std::rethrow_exception(mapper_error);
+  // The stream has ended: the final iterations run here (normal class) on every core.
+  RunFinalIterations(parts, config.run.final_threads);
+}
+
+}  // namespace mgso::system::detail
