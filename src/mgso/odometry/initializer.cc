@@ -628,22 +628,25 @@ void Initializer::SmoothDepths(int l) {
   }
   const int k = options_.neighbours;
   const float w = static_cast<float>(options_.regularization_weight);
-  float* previous = neighbour_scratch_.data();
-  std::copy(level.idepth_r.begin(), level.idepth_r.end(), previous);
-  float values[64];
+  const float* previous = neighbour_scratch_.data();
+  std::copy(level.idepth_r.begin(), level.idepth_r.end(), neighbour_scratch_.begin());
   const int max_k = std::min(k, 64);
-  for (int i = 0; i < level.size(); ++i) {
-    if (!level.good[i]) continue;
-    int m = 0;
-    for (int j = 0; j < max_k; ++j) {
-      const int nb = level.neighbours[static_cast<std::size_t>(i) * k + j];
-      if (nb < 0 || !level.good[nb]) continue;
-      values[m++] = previous[nb];
+  // Every point reads only `previous`, so the chunks run in parallel with the same result.
+  pool_->ForEachChunk(0, level.size(), kLinearizeChunks, [&](int, int begin, int end) {
+    float values[64];
+    for (int i = begin; i < end; ++i) {
+      if (!level.good[i]) continue;
+      int m = 0;
+      for (int j = 0; j < max_k; ++j) {
+        const int nb = level.neighbours[static_cast<std::size_t>(i) * k + j];
+        if (nb < 0 || !level.good[nb]) continue;
+        values[m++] = previous[nb];
+      }
+      if (m <= 2) continue;
+      std::nth_element(values, values + m / 2, values + m);
+      level.idepth_r[i] = (1.0f - w) * level.idepth[i] + w * values[m / 2];
     }
-    if (m <= 2) continue;
-    std::nth_element(values, values + m / 2, values + m);
-    level.idepth_r[i] = (1.0f - w) * level.idepth[i] + w * values[m / 2];
-  }
+  });
 }
 
 void Initializer::PropagateUp(int l) {
