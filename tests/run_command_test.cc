@@ -55,8 +55,11 @@ nlohmann::json ReadJson(const fs::path& path) {
 struct TrackingBounds {
   int untracked_frames = 12;  // at most (the initializer's)
   double max_ate_percent = 1.0;
+  // Extra points need the back end's tracing, which real-time load shedding may skip for a
+  // whole short run when the suite runs another test beside it.
+  bool extra_points = true;
 };
-constexpr TrackingBounds kRealTimeBounds{kFrames / 2, 10.0};
+constexpr TrackingBounds kRealTimeBounds{kFrames / 2, 10.0, false};
 
 // Every output of a finished run over `frames` input frames.
 void ExpectCompleteOutputs(const fs::path& out, int frames, TrackingBounds bounds = {}) {
@@ -78,8 +81,8 @@ void ExpectCompleteOutputs(const fs::path& out, int frames, TrackingBounds bound
     ++sources[p.source];
   }
   EXPECT_GT(sources[0] + sources[1], 100);
-  EXPECT_GT(sources[2], 0);  // extra
-  EXPECT_GT(sources[3], 0);  // interpolated
+  if (bounds.extra_points) EXPECT_GT(sources[2], 0);  // extra
+  EXPECT_GT(sources[3], 0);                           // interpolated
 
   const nlohmann::json m = ReadJson(out / "metrics.json");
   EXPECT_EQ(m["frames"], frames);

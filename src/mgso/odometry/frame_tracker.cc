@@ -90,7 +90,6 @@ TrackStep FrameTracker::Initialize(const std::shared_ptr<const PreparedFrame>& f
   input.initialization = init;
   step.to_mapper = std::move(input);
   SetProvisionalReference(*init);
-  step.awaiting_reference = true;
   return step;
 }
 

@@ -20,8 +20,6 @@ struct TrackStep {
   FramePoseEvent pose;
   std::optional<MapperInput> to_mapper;  // the frame for the mapper, if any
   bool segment_ended = false;            // the mapper must end its segment first
-  // Initialized: the reference is the initializer's provisional one until the back end's.
-  bool awaiting_reference = false;
 };
 
 // A frame's place in the trajectory.

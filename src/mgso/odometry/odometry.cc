@@ -26,9 +26,6 @@ namespace mgso::odometry {
 struct Odometry::Worker {
   static constexpr std::size_t kCatchUpBacklog = 3;  // DSO: unmappedTrackedFrames.size() > 3
   static constexpr std::size_t kDensifyBacklog = 1;  // frames waiting beyond which it throttles
-  static constexpr int kThrottleLevel = 2;           // system shedding levels (slam_run.h)
-  static constexpr int kPointBudgetLevel = 3;
-  static constexpr double kShedPointScale = 0.5;
 
   struct Message {
     MapperInput input;
@@ -101,11 +98,12 @@ struct Odometry::Worker {
   }
 
   BackEndBudget Budget(std::size_t behind, bool is_keyframe) {
-    const int level = shed_level.load(std::memory_order_relaxed);
     BackEndBudget budget;
-    budget.densify =
-        ((!realtime && is_keyframe) || behind <= kDensifyBacklog) && level < kThrottleLevel;
-    if (level >= kPointBudgetLevel) budget.point_scale = kShedPointScale;
+    {
+      std::lock_guard lock(mutex);
+      budget = system_budget;
+    }
+    budget.densify = budget.densify && ((!realtime && is_keyframe) || behind <= kDensifyBacklog);
     if (!budget.densify) stats.throttled_frames.fetch_add(1, std::memory_order_relaxed);
     if (budget.point_scale < 1.0) {
       stats.reduced_budget_frames.fetch_add(1, std::memory_order_relaxed);
@@ -141,7 +139,7 @@ struct Odometry::Worker {
   std::deque<MapperOutput> outputs;  // guarded by mutex
   int pending = 0;                   // guarded by mutex: messages not yet processed
   std::exception_ptr error;          // guarded by mutex
-  std::atomic<int> shed_level{0};    // set by the tracking thread
+  BackEndBudget system_budget;       // guarded by mutex: the system's load shedding
   struct {
     std::atomic<int> demoted_keyframes{0};
     std::atomic<int> skipped_traces{0};
@@ -216,11 +214,8 @@ void Odometry::AddFrame(std::shared_ptr<const PreparedFrame> frame,
   }
   if (step.segment_ended) worker_->Push({MapperInput{}, true});
   if (step.to_mapper) worker_->Push({std::move(*step.to_mapper), false});
-  // A new segment tracks against the initializer's provisional reference at once (DSO); the
-  // wait below only happens if a segment had no reference at all.
-  if (step.awaiting_reference && !tracker_.has_reference()) {
-    DrainWorker(events, /*wait_for_reference=*/true);
-  }
+  // A new segment tracks against the initializer's provisional reference at once (DSO):
+  // no wait for the back end here.
 }
 
 void Odometry::Finish(std::vector<OdometryEvent>* events) {
@@ -265,12 +260,10 @@ std::vector<TrajectoryEntry> Odometry::KeyframeTrajectory() const {
   return out;
 }
 
-void Odometry::SetLoadShedding(int level) {
-  if (worker_ != nullptr) worker_->shed_level.store(level, std::memory_order_relaxed);
-}
-
-int Odometry::back_end_backlog() const {
-  return worker_ != nullptr ? static_cast<int>(worker_->inputs.size()) : 0;
+void Odometry::SetBackEndBudget(const BackEndBudget& budget) {
+  if (worker_ == nullptr) return;
+  std::lock_guard lock(worker_->mutex);
+  worker_->system_budget = budget;
 }
 
 BackEndStats Odometry::back_end_stats() const {

@@ -90,11 +90,10 @@ class Odometry {
   OdometryStats stats() const;
   // The next frame goes to the initializer: nothing can be tracked until a segment starts.
   bool initializing() const { return tracker_.initializing(); }
-  // Threaded: the system's load-shedding level (0 none; 2 throttles the densification, 3
-  // also halves the window's point budget; see Worker), the frames waiting for the back
-  // end, and what it left out so far. Tracking thread; no-ops when not threaded.
-  void SetLoadShedding(int level);
-  int back_end_backlog() const;
+  // Threaded: what the system's load shedding lets the back end do (the densification, the
+  // window's point budget; its own catch-up may leave out more), and what it left out so
+  // far. Tracking thread; SetBackEndBudget is a no-op when not threaded.
+  void SetBackEndBudget(const BackEndBudget& budget);
   BackEndStats back_end_stats() const;
   // Tracking-thread timings and mapping timings (merged).
   TimingStats timing() const;

@@ -27,6 +27,13 @@ int LoadShedding::Threshold(int level) const {
   }
 }
 
+odometry::BackEndBudget BackEndBudgetAt(int level) {
+  odometry::BackEndBudget budget;
+  budget.densify = level < kShedDensification;
+  if (level >= kShedPointBudget) budget.point_scale = 0.5;
+  return budget;
+}
+
 int LoadShedding::Update(int backlog) {
   int level = level_;
   // Up: every level whose backlog is reached.

@@ -10,10 +10,12 @@
 // rule inside the odometry. A level is entered at its backlog and left once the backlog
 // is at most half of it (hysteresis, so that a level does not flicker frame to frame).
 //
-// Owned by the tracking thread, which sets the level before each frame and publishes it
-// (an atomic) to the mapping thread and the odometry's back end.
+// Owned by the tracking thread, which sets the level before each frame, publishes it (an
+// atomic) to the mapping thread and hands the back end its budget (BackEndBudgetAt).
 
 #include <array>
+
+#include "mgso/odometry/local_mapper.h"
 
 namespace mgso::system {
 
@@ -37,6 +39,10 @@ inline constexpr int kShedMapper = 1;
 inline constexpr int kShedDensification = 2;
 inline constexpr int kShedPointBudget = 3;
 inline constexpr int kNumShedLevels = 4;  // 0 (none) to 3
+
+// What the odometry's back end may still do at a level (densification from level 2, half
+// of DSO's point budget at level 3).
+odometry::BackEndBudget BackEndBudgetAt(int level);
 
 struct LoadSheddingStats {
   std::array<int, kNumShedLevels> frames_at_level{};  // frames tracked at each level

@@ -47,6 +47,16 @@ TEST(LoadShedding, CountsFramesPerLevelAndChanges) {
   EXPECT_EQ(s.max_level, kShedDensification);
 }
 
+TEST(LoadShedding, BackEndBudgetShedsDensificationThenPoints) {
+  EXPECT_TRUE(BackEndBudgetAt(0).densify);
+  EXPECT_TRUE(BackEndBudgetAt(kShedMapper).densify);
+  EXPECT_EQ(BackEndBudgetAt(kShedMapper).point_scale, 1.0);
+  EXPECT_FALSE(BackEndBudgetAt(kShedDensification).densify);
+  EXPECT_EQ(BackEndBudgetAt(kShedDensification).point_scale, 1.0);
+  EXPECT_FALSE(BackEndBudgetAt(kShedPointBudget).densify);
+  EXPECT_EQ(BackEndBudgetAt(kShedPointBudget).point_scale, 0.5);
+}
+
 TEST(LoadShedding, RejectsThresholdsOutOfOrder) {
   LoadSheddingOptions options;
   options.densify_backlog = 1;

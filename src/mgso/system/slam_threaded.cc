@@ -182,7 +182,7 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
     }
     const int level = shedding.Update(static_cast<int>(frames.size()));
     shed_level.store(level, std::memory_order_relaxed);
-    parts.odometry.SetLoadShedding(level);
+    parts.odometry.SetBackEndBudget(BackEndBudgetAt(level));
     Stopwatch busy;
     parts.odometry.AddFrame(std::move(timed->frame), &out);
     post_events();
@@ -199,7 +199,7 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
   frames.Close();  // wakes a reader blocked on a full queue after a stop
   reader_thread.join();
   shed_level.store(0, std::memory_order_relaxed);
-  parts.odometry.SetLoadShedding(0);
+  parts.odometry.SetBackEndBudget({});
   parts.odometry.Finish(&out);  // waits for the back end
   post_events();
   pipe.FlushBlocking();
