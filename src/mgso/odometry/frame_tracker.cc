@@ -112,34 +112,45 @@ void FrameTracker::SetProvisionalReference(const Initialization& init) {
 }
 
 void FrameTracker::SetReference(TrackingReference reference) {
-  if (reference.segment != segment_ || restart_pending_ || reference.tracker == nullptr) return;
-  // The frames waiting for a keyframe id (the segment's first two keyframes) get theirs.
-  for (FrameRecord& r : frames_) {
-    if (r.segment != segment_ || r.reference_keyframe >= 0) continue;
-    const int first = reference.keyframe_poses.front().first;
-    r.reference_keyframe =
-        r.reference_keyframe == kFirstKeyframePlaceholder ? first : reference.keyframe_id;
-  }
+  if (reference.tracker == nullptr) return;
+  // The records are fixed up even when the segment has ended meanwhile (the track was lost
+  // while the back end still worked on it): its keyframes stay in the back end's list.
+  ResolveKeyframeRecords(reference);
+  if (reference.segment != segment_ || restart_pending_) return;
   tracker_ = std::move(reference.tracker);
   reference_keyframe_ = reference.keyframe_id;
   keyframe_poses_ = std::move(reference.keyframe_poses);
   first_rmse_ = -1.0;
   last_flow_score_ = 0.0;
   keyframe_pending_ = false;
+  requested_keyframe_frame_ = -1;
+}
+
+void FrameTracker::ResolveKeyframeRecords(const TrackingReference& reference) {
+  const bool current = reference.segment == segment_ && !restart_pending_;
+  // The frames waiting for a keyframe id (the segment's first two keyframes) get theirs.
+  for (FrameRecord& r : frames_) {
+    if (r.segment != reference.segment || r.reference_keyframe >= 0) continue;
+    const int first = reference.keyframe_poses.front().first;
+    r.reference_keyframe =
+        r.reference_keyframe == kFirstKeyframePlaceholder ? first : reference.keyframe_id;
+  }
   // The frame the back end made this keyframe is the keyframe itself from now on; the one
   // the tracker asked for, when the back end made a newer one instead (DSO's catch-up
   // rule: only the newest frame becomes a keyframe), stays a tracked frame.
-  for (auto it = frames_.rbegin(); it != frames_.rend() && it->segment == segment_; ++it) {
+  const int requested = current ? requested_keyframe_frame_ : reference.frame_id;
+  for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) {
+    if (it->segment > reference.segment) continue;
+    if (it->segment < reference.segment) break;
     if (it->frame_id == reference.frame_id) {
       it->is_keyframe = true;
       it->reference_keyframe = reference.keyframe_id;
       it->ref_from_frame = SE3d();
-    } else if (it->frame_id == requested_keyframe_frame_) {
+    } else if (it->frame_id == requested) {
       it->is_keyframe = false;
     }
-    if (it->frame_id <= std::min(reference.frame_id, requested_keyframe_frame_)) break;
+    if (it->frame_id <= std::min(reference.frame_id, requested)) break;
   }
-  requested_keyframe_frame_ = -1;
 }
 
 bool FrameTracker::HasKeyframePose(int keyframe_id) const {

@@ -69,6 +69,8 @@ class FrameTracker {
   TrackStep TrackAgainstReference(const std::shared_ptr<const PreparedFrame>& frame);
   SE3d WorldFromKeyframe(int keyframe_id) const;
   bool HasKeyframePose(int keyframe_id) const;
+  // Gives the records of the reference's segment their keyframe ids and flags.
+  void ResolveKeyframeRecords(const TrackingReference& reference);
   void SetProvisionalReference(const Initialization& init);
   void StartInitializer(const std::shared_ptr<const PreparedFrame>& frame);
 

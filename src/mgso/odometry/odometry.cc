@@ -4,27 +4,23 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <map>
 #include <mutex>
 #include <thread>
 
+#include "mgso/odometry/catch_up.h"
 #include "mgso/util/bounded_queue.h"
 #include "mgso/util/error.h"
 
 namespace mgso::odometry {
 
 // The back-end thread: pops tracked frames, runs the LocalMapper, and posts its outputs.
-// It never makes the tracker wait, and catches up when behind as DSO's mapping thread does:
-// - with more than kCatchUpBacklog frames waiting, non-keyframes are not traced (DSO:
-//   needToKetchupMapping);
-// - real time only: a keyframe is made of the newest frame only: one the tracker asked for
-//   while later frames wait is processed as a non-keyframe and the keyframe goes to the
-//   newest frame once the queue is empty (DSO: needNewKFAfter, made in the mapping loop's
-//   else branch); offline every keyframe the tracker asks for is made;
-// - the densification is throttled when frames wait (real time: keyframes too) or the
-//   system sheds load, and the window's point budget shrinks at the last shedding level
-//   (BackEndBudget).
+// It never makes the tracker wait, and catches up when behind as DSO's mapping thread does
+// (CatchUpRule: traces skipped, in real time only the newest frame made a keyframe); the
+// densification is throttled when frames wait (real time: keyframes too) or the system
+// sheds load, and the window's point budget shrinks at the last shedding level
+// (BackEndBudget).
 struct Odometry::Worker {
-  static constexpr std::size_t kCatchUpBacklog = 3;  // DSO: unmappedTrackedFrames.size() > 3
   static constexpr std::size_t kDensifyBacklog = 1;  // frames waiting beyond which it throttles
 
   struct Message {
@@ -68,29 +64,23 @@ struct Odometry::Worker {
   }
 
   void Loop() {
-    bool keyframe_wanted = false;  // a demoted keyframe waits for the newest frame
+    CatchUpRule catch_up(realtime);
     while (std::optional<Message> message = inputs.Pop()) {
       MapperOutput output;
       const std::size_t behind = inputs.size();
       if (message->end_segment) {
-        keyframe_wanted = false;
+        catch_up.EndSegment();
         mapper->EndSegment(&output.events);
       } else {
         MapperInput& input = message->input;
-        if (input.initialization != nullptr) {
-          keyframe_wanted = false;
-        } else if (realtime && input.is_keyframe && behind > 0) {
-          input.is_keyframe = false;
-          keyframe_wanted = true;
-          stats.demoted_keyframes.fetch_add(1, std::memory_order_relaxed);
-        } else if (input.is_keyframe || (keyframe_wanted && behind == 0)) {
-          input.is_keyframe = true;
-          keyframe_wanted = false;
-        }
-        if (!input.is_keyframe && input.initialization == nullptr && behind > kCatchUpBacklog) {
-          stats.skipped_traces.fetch_add(1, std::memory_order_relaxed);
-        } else {
+        const CatchUpRule::Step step =
+            catch_up.Next(input.is_keyframe, input.initialization != nullptr, behind);
+        input.is_keyframe = step.keyframe;
+        if (step.demoted) stats.demoted_keyframes.fetch_add(1, std::memory_order_relaxed);
+        if (step.process) {
           output = mapper->Process(input, Budget(behind, input.is_keyframe));
+        } else {
+          stats.skipped_traces.fetch_add(1, std::memory_order_relaxed);
         }
       }
       Post(std::move(output), /*processed=*/true);
@@ -239,15 +229,35 @@ void Odometry::Finish(std::vector<OdometryEvent>* events) {
 }
 
 std::vector<TrajectoryEntry> Odometry::Trajectory() const {
+  // The back end's keyframe list is the truth about which frames are keyframes (it may have
+  // made a newer frame the keyframe than the one the tracker asked for, or finished a
+  // segment after the tracker had moved on); a keyframe's pose is its window pose.
   const auto& keyframes = mapper_->keyframes();
+  std::map<std::pair<int, int>, int> keyframe_of_frame;  // (segment, frame id) -> keyframe
+  std::map<int, std::vector<int>> keyframes_of_segment;
+  for (int k = 0; k < static_cast<int>(keyframes.size()); ++k) {
+    keyframe_of_frame[{keyframes[k].segment, keyframes[k].frame_id}] = k;
+    keyframes_of_segment[keyframes[k].segment].push_back(k);
+  }
   std::vector<TrajectoryEntry> out;
   for (const FrameRecord& r : tracker_.frames()) {
-    if (!r.tracked || r.reference_keyframe < 0 ||
-        r.reference_keyframe >= static_cast<int>(keyframes.size())) {
+    if (!r.tracked) continue;
+    const auto own = keyframe_of_frame.find({r.segment, r.frame_id});
+    if (own != keyframe_of_frame.end()) {
+      out.push_back({r.frame_id, r.timestamp, r.segment, true,
+                     keyframes[own->second].world_from_cam});
       continue;
     }
-    out.push_back({r.frame_id, r.timestamp, r.segment, r.is_keyframe,
-                   keyframes[r.reference_keyframe].world_from_cam * r.ref_from_frame});
+    int reference = r.reference_keyframe;
+    if (reference < 0) {  // a segment's first keyframes, never confirmed to the tracker
+      const auto segment = keyframes_of_segment.find(r.segment);
+      const std::size_t index = reference == kFirstKeyframePlaceholder ? 0 : 1;
+      if (segment == keyframes_of_segment.end() || segment->second.size() <= index) continue;
+      reference = segment->second[index];
+    }
+    if (reference >= static_cast<int>(keyframes.size())) continue;
+    out.push_back({r.frame_id, r.timestamp, r.segment, false,
+                   keyframes[reference].world_from_cam * r.ref_from_frame});
   }
   return out;
 }
