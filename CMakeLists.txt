@@ -61,6 +61,18 @@ endif()
 
 if(MGSO_BUILD_TESTS)
   enable_testing()
+  # Every test process shares one render cache (src/mgso/synth/render_cache.h): each
+  # synthetic scene is built and each view rendered once per suite run, not once per test.
+  # It lives for one run (a few GB at its peak): emptied before the first test and after
+  # the last (the fixture's setup and cleanup).
+  set(MGSO_RENDER_CACHE_DIR ${CMAKE_BINARY_DIR}/render-cache)
+  set(MGSO_TEST_ENVIRONMENT "MGSO_RENDER_CACHE=${MGSO_RENDER_CACHE_DIR}")
+  add_test(NAME RenderCache.EmptyBeforeTheSuite
+           COMMAND ${CMAKE_COMMAND} -E rm -rf ${MGSO_RENDER_CACHE_DIR})
+  add_test(NAME RenderCache.EmptyAfterTheSuite
+           COMMAND ${CMAKE_COMMAND} -E rm -rf ${MGSO_RENDER_CACHE_DIR})
+  set_tests_properties(RenderCache.EmptyBeforeTheSuite PROPERTIES FIXTURES_SETUP render_cache)
+  set_tests_properties(RenderCache.EmptyAfterTheSuite PROPERTIES FIXTURES_CLEANUP render_cache)
   find_package(GTest REQUIRED)
   include(GoogleTest)
 endif()

@@ -37,7 +37,8 @@ function(mgso_add_test)
     MGSO_SHARED_DATA_DIR="${MGSO_SHARED_DATA_DIR}")
   gtest_discover_tests(${target}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_NAME};${ARG_LABELS}")
+    PROPERTIES LABELS "${ARG_NAME};${ARG_LABELS}" ENVIRONMENT "${MGSO_TEST_ENVIRONMENT}"
+               FIXTURES_REQUIRED render_cache)
 endfunction()
 
 function(mgso_add_benchmark)

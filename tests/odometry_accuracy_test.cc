@@ -48,24 +48,24 @@ void ExpectAccurate(const Accuracy& a, const std::string& name) {
 }
 
 TEST(OdometryAccuracy, RoomScene) {
-  synth::SyntheticDataset dataset(Sequence("room"));
+  synth::SyntheticDataset dataset(Sequence("room"), synth::RenderCacheFromEnvironment());
   ExpectAccurate(RunOn(dataset, /*deterministic=*/false), "room");
 }
 
 TEST(OdometryAccuracy, OfficeScene) {
-  synth::SyntheticDataset dataset(Sequence("office"));
+  synth::SyntheticDataset dataset(Sequence("office"), synth::RenderCacheFromEnvironment());
   ExpectAccurate(RunOn(dataset, /*deterministic=*/false), "office");
 }
 
 TEST(OdometryAccuracy, RoomWithExposureChanges) {
   synth::SynthOptions options = Sequence("room");
   options.photometric.exposure_changes = true;
-  synth::SyntheticDataset dataset(options);
+  synth::SyntheticDataset dataset(options, synth::RenderCacheFromEnvironment());
   ExpectAccurate(RunOn(dataset, /*deterministic=*/false), "room_exposure");
 }
 
 TEST(OdometryAccuracy, DeterministicRunsRepeatBitForBit) {
-  synth::SyntheticDataset dataset(Sequence("room", 60));
+  synth::SyntheticDataset dataset(Sequence("room", 60), synth::RenderCacheFromEnvironment());
   const Accuracy a = RunOn(dataset, true);
   const Accuracy b = RunOn(dataset, true);
   ASSERT_EQ(a.run.trajectory.size(), b.run.trajectory.size());
@@ -85,7 +85,9 @@ TEST(OdometryAccuracy, DeterministicRunsRepeatBitForBit) {
 class SceneCutDataset : public io::Dataset {
  public:
   SceneCutDataset(const synth::SynthOptions& a, const synth::SynthOptions& b, int cut)
-      : first_(a), second_(b), cut_(cut) {
+      : first_(a, synth::RenderCacheFromEnvironment()),
+        second_(b, synth::RenderCacheFromEnvironment()),
+        cut_(cut) {
     info_ = first_.info();
     for (int i = 0; i < size().value(); ++i) {
       const auto& gt = i < cut_ ? first_.ground_truth()[i] : second_.ground_truth()[i - cut_];

@@ -33,7 +33,7 @@ ModeRun RunMode(const std::string& scene, int frames, const std::string& mode,
   synth::SynthOptions options;
   options.scene = scene;
   options.frames = frames;
-  synth::SyntheticDataset dataset(options);
+  synth::SyntheticDataset dataset(options, synth::RenderCacheFromEnvironment());
   system::SystemConfig config;
   config.points.mode = mode;
   config.points.keep_fraction = keep_fraction;

@@ -37,7 +37,7 @@ inline SyntheticSequence MakeSyntheticSequence(int count, int step, int width = 
   options.frames = 300;
   options.seed = 3;
   options.quality = synth::testing::FastQuality();
-  const synth::SequenceGenerator generator(options);
+  const synth::SequenceGenerator generator(options, synth::RenderCacheFromEnvironment());
   SyntheticSequence sequence;
   sequence.camera = generator.camera();
   for (int k = 0; k < count; ++k) {

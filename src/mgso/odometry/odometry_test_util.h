@@ -31,7 +31,8 @@ class SyntheticScene {
     options.width = width;
     options.height = height;
     options.frames = frames;
-    generator_ = std::make_unique<synth::SequenceGenerator>(options);
+    generator_ =
+        std::make_unique<synth::SequenceGenerator>(options, synth::RenderCacheFromEnvironment());
   }
 
   const PinholeCamera& camera() const { return generator_->camera(); }
@@ -41,7 +42,7 @@ class SyntheticScene {
   // float intensities (no clipping).
   SyntheticView View(const SE3d& world_from_cam, float gain = 1.0f, float offset = 0.0f,
                      int id = 0) const {
-    const synth::RenderedFrame rendered = generator_->renderer().Render(world_from_cam);
+    const synth::RenderedFrame rendered = generator_->RenderClean(world_from_cam);
     ImageF gray = RgbToGray(rendered.rgb);
     for (std::size_t i = 0; i < gray.num_values(); ++i) {
       gray.data()[i] = gain * gray.data()[i] + offset;

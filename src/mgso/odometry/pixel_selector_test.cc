@@ -26,7 +26,7 @@ FramePyramid RenderPyramid(const std::string& scene, int index) {
   options.frames = 10;
   options.width = 640;
   options.height = 480;
-  const synth::SequenceGenerator generator(options);
+  const synth::SequenceGenerator generator(options, synth::RenderCacheFromEnvironment());
   return BuildFramePyramid(RgbToGray(generator.RenderFrame(index).rgb), generator.camera());
 }
 

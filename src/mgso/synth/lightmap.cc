@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
+#include "mgso/synth/byte_stream.h"
 #include "mgso/util/error.h"
 
 namespace mgso::synth {
@@ -104,6 +106,41 @@ void Lightmap::Smooth() {
 
 void Lightmap::Scale(float factor) {
   for (Eigen::Array3f& v : values_) v *= factor;
+}
+
+void Lightmap::Write(ByteWriter& out) const {
+  out.Value(nu_);
+  out.Value(nv_);
+  out.Value(wraps_u_);
+  for (const double v : {size_.x(), size_.y(), step_.x(), step_.y()}) out.Value(v);
+  std::vector<float> values;
+  values.reserve(values_.size() * 3);
+  for (const Eigen::Array3f& value : values_) values.insert(values.end(), {value[0], value[1], value[2]});
+  out.Array(values.data(), values.size());
+}
+
+bool Lightmap::Read(ByteReader& in, Lightmap* map) {
+  Lightmap m;
+  double size_x = 0.0;
+  double size_y = 0.0;
+  double step_x = 0.0;
+  double step_y = 0.0;
+  std::vector<float> values;
+  if (!in.Value(&m.nu_) || !in.Value(&m.nv_) || !in.Value(&m.wraps_u_) || !in.Value(&size_x) ||
+      !in.Value(&size_y) || !in.Value(&step_x) || !in.Value(&step_y) || !in.Array(&values)) {
+    return false;
+  }
+  const std::size_t nodes = static_cast<std::size_t>(std::max(m.nu_, 0)) *
+                            static_cast<std::size_t>(std::max(m.nv_, 0));
+  if (m.nu_ < 0 || m.nv_ < 0 || values.size() != nodes * 3) return false;
+  m.size_ = Vec2d(size_x, size_y);
+  m.step_ = Vec2d(step_x, step_y);
+  m.values_.resize(nodes);
+  for (std::size_t k = 0; k < nodes; ++k) {
+    m.values_[k] = Eigen::Array3f(values[3 * k], values[3 * k + 1], values[3 * k + 2]);
+  }
+  *map = std::move(m);
+  return true;
 }
 
 }  // namespace mgso::synth

@@ -13,6 +13,9 @@
 
 namespace mgso::synth {
 
+class ByteReader;
+class ByteWriter;
+
 class Lightmap {
  public:
   // An empty lightmap (emissive or non-existent faces); Sample() returns 1.
@@ -40,6 +43,11 @@ class Lightmap {
   // Smooths with the [1 2 1] / 4 kernel along both axes (removes sampling noise of the bake).
   void Smooth();
   void Scale(float factor);
+
+  // The whole grid, for the render cache (byte_stream.h); Read fails on a short or
+  // inconsistent record.
+  void Write(ByteWriter& out) const;
+  static bool Read(ByteReader& in, Lightmap* map);
 
  private:
   int nu_ = 0;

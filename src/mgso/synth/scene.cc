@@ -29,6 +29,21 @@ void Scene::AddLight(const AreaLight& light) {
 }
 
 void Scene::Finalize(const LightingOptions& lighting, ThreadPool* pool) {
+  IndexPrimitives();
+  lightmaps_ = BakeLightmaps(*this, lighting, pool);
+  finalized_ = true;
+}
+
+void Scene::FinalizeWithLightmaps(std::vector<Lightmap> lightmaps) {
+  MGSO_CHECK(lightmaps.size() == primitives_.size() * kMaxFaces,
+             "scene " << name_ << ": " << lightmaps.size() << " lightmaps for "
+                      << primitives_.size() << " primitives");
+  IndexPrimitives();
+  lightmaps_ = std::move(lightmaps);
+  finalized_ = true;
+}
+
+void Scene::IndexPrimitives() {
   MGSO_CHECK(!finalized_, "scene " << name_ << " is already finalized");
   std::vector<Eigen::AlignedBox3d> solid_bounds;
   bounds_.setEmpty();
@@ -49,8 +64,6 @@ void Scene::Finalize(const LightingOptions& lighting, ThreadPool* pool) {
     }
   }
   bvh_ = Bvh(solid_bounds);
-  lightmaps_ = BakeLightmaps(*this, lighting, pool);
-  finalized_ = true;
 }
 
 std::optional<SceneHit> Scene::Intersect(const Ray& ray, double t_min, double t_max) const {

@@ -54,6 +54,9 @@ class Scene {
   // Builds the acceleration structure and bakes the lighting. Throws InternalError when a
   // face refers to a missing texture.
   void Finalize(const LightingOptions& lighting, ThreadPool* pool = nullptr);
+  // Finalize with lightmaps baked before (the render cache's copy of this scene's bake, one
+  // per SurfaceId).
+  void FinalizeWithLightmaps(std::vector<Lightmap> lightmaps);
 
   // --- Queries ---
   const std::string& name() const { return name_; }
@@ -61,6 +64,7 @@ class Scene {
   const std::vector<Primitive>& primitives() const { return primitives_; }
   const std::vector<Texture>& textures() const { return textures_; }
   const std::vector<AreaLight>& lights() const { return lights_; }
+  const std::vector<Lightmap>& lightmaps() const { return lightmaps_; }
   const CameraRegion& camera_region() const { return camera_region_; }
   const Eigen::AlignedBox3d& bounds() const { return bounds_; }
   static int SurfaceId(int primitive, int face) { return primitive * kMaxFaces + face; }
@@ -101,6 +105,8 @@ class Scene {
   std::vector<Lightmap> lightmaps_;
   Eigen::AlignedBox3d bounds_;
   bool finalized_ = false;
+
+  void IndexPrimitives();  // bounds, shells and the BVH of the solids
 };
 
 }  // namespace mgso::synth

@@ -1,8 +1,12 @@
 #include "mgso/synth/scene_builder.h"
 
 #include <cmath>
+#include <optional>
 #include <utility>
 
+#include "mgso/synth/render_cache.h"
+#include "mgso/synth/scene_bake.h"
+#include "mgso/util/options.h"
 #include "mgso/util/thread_pool.h"
 
 namespace mgso::synth {
@@ -48,7 +52,7 @@ int SceneBuilder::Add(Primitive primitive) {
   return static_cast<int>(primitives_.size()) - 1;
 }
 
-Scene SceneBuilder::Build(ThreadPool* pool) {
+std::vector<Texture> SceneBuilder::MakeTextures(ThreadPool* pool) const {
   std::vector<Texture> textures(makers_.size());
   auto make = [&](int begin, int end) {
     for (int i = begin; i < end; ++i) {
@@ -61,10 +65,38 @@ Scene SceneBuilder::Build(ThreadPool* pool) {
   } else {
     make(0, static_cast<int>(makers_.size()));
   }
+  return textures;
+}
+
+// Everything the bake depends on: the scene's name and seed (its layout and textures), the
+// quality options, and the primitives' number and names (a cross-check).
+std::uint64_t SceneBuilder::BakeKey() const {
+  std::string text = scene_.name() + "\n" + std::to_string(texture_seed_) + "\n" +
+                     std::to_string(makers_.size()) + "\n";
+  for (const auto& [key, value] : FlattenOptions(options_)) text += key + "=" + value + "\n";
+  for (const Primitive& p : primitives_) text += p.name + "\n";
+  return HashBytes(text);
+}
+
+Scene SceneBuilder::Build(ThreadPool* pool, const RenderCache* cache) {
+  const std::uint64_t key = cache != nullptr ? BakeKey() : 0;
+  std::vector<Texture> textures;
+  std::vector<Lightmap> lightmaps;
+  const std::optional<std::string> bake =
+      cache != nullptr ? cache->Load("scene", key) : std::nullopt;
+  const bool cached = bake && ReadSceneBake(*bake, &textures, &lightmaps) &&
+                      textures.size() == makers_.size() &&
+                      lightmaps.size() == primitives_.size() * kMaxFaces;
+  if (!cached) textures = MakeTextures(pool);
   for (Texture& texture : textures) scene_.AddTexture(std::move(texture));
   for (Primitive& primitive : primitives_) scene_.AddPrimitive(std::move(primitive));
   primitives_.clear();
-  scene_.Finalize(options_.lighting, pool);
+  if (cached) {
+    scene_.FinalizeWithLightmaps(std::move(lightmaps));
+  } else {
+    scene_.Finalize(options_.lighting, pool);
+    if (cache != nullptr) cache->Store("scene", key, WriteSceneBake(scene_));
+  }
   return std::move(scene_);
 }
 

@@ -14,6 +14,8 @@
 
 namespace mgso::synth {
 
+class RenderCache;
+
 class SceneBuilder {
  public:
   using TextureMaker = std::function<Texture(Rng, const TextureResolution&)>;
@@ -38,8 +40,10 @@ class SceneBuilder {
   void AddLight(const AreaLight& light) { scene_.AddLight(light); }
   void set_camera_region(const CameraRegion& region) { scene_.set_camera_region(region); }
 
-  // Generates the textures, bakes the lighting and returns the finished scene.
-  Scene Build(ThreadPool* pool);
+  // Generates the textures, bakes the lighting and returns the finished scene. With a
+  // cache, a bake of the same scene (name, seed, options, primitives) is read instead, and a
+  // new bake is stored.
+  Scene Build(ThreadPool* pool, const RenderCache* cache = nullptr);
 
  private:
   Scene scene_;
@@ -48,6 +52,9 @@ class SceneBuilder {
   std::uint64_t texture_seed_;
   std::vector<TextureMaker> makers_;
   std::vector<Primitive> primitives_;
+
+  std::uint64_t BakeKey() const;
+  std::vector<Texture> MakeTextures(ThreadPool* pool) const;
 };
 
 // Placement in the frame of a piece of furniture standing at `origin` (on the floor),

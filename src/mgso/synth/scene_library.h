@@ -25,16 +25,21 @@ class ThreadPool;
 
 namespace mgso::synth {
 
+class RenderCache;
+
 std::vector<std::string> SceneNames();
 
 // Throws InputError("scene <name>", ...) for an unknown name or invalid options. `pool`
 // (optional) parallelizes texture generation and the lighting bake; the result does not
-// depend on it.
+// depend on it. `cache` (optional) keeps the scene's bake (textures, lighting) for the next
+// process that builds the same scene (render_cache.h); the result does not depend on it.
 Scene MakeScene(const std::string& name, std::uint64_t seed, const SceneOptions& options = {},
-                ThreadPool* pool = nullptr);
+                ThreadPool* pool = nullptr, const RenderCache* cache = nullptr);
 
 // The builders behind MakeScene.
-Scene MakeRoomScene(std::uint64_t seed, const SceneOptions& options, ThreadPool* pool);
-Scene MakeOfficeScene(std::uint64_t seed, const SceneOptions& options, ThreadPool* pool);
+Scene MakeRoomScene(std::uint64_t seed, const SceneOptions& options, ThreadPool* pool,
+                    const RenderCache* cache = nullptr);
+Scene MakeOfficeScene(std::uint64_t seed, const SceneOptions& options, ThreadPool* pool,
+                      const RenderCache* cache = nullptr);
 
 }  // namespace mgso::synth

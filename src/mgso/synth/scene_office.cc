@@ -26,7 +26,8 @@ constexpr float kPaintUnevenness = 0.025f;
 
 }  // namespace
 
-Scene MakeOfficeScene(std::uint64_t seed, const SceneOptions& options, ThreadPool* pool) {
+Scene MakeOfficeScene(std::uint64_t seed, const SceneOptions& options, ThreadPool* pool,
+                      const RenderCache* cache) {
   SceneBuilder b("office", seed, options);
   Rng& rng = b.rng();
   using Res = TextureResolution;
@@ -250,7 +251,7 @@ Scene MakeOfficeScene(std::uint64_t seed, const SceneOptions& options, ThreadPoo
   region.yaw_spread_deg = 180.0;
   region.pitch_deg = -10.0;
   b.set_camera_region(region);
-  return b.Build(pool);
+  return b.Build(pool, cache);
 }
 
 }  // namespace mgso::synth

@@ -20,7 +20,8 @@ constexpr double kHeight = 2.8;
 
 }  // namespace
 
-Scene MakeRoomScene(std::uint64_t seed, const SceneOptions& options, ThreadPool* pool) {
+Scene MakeRoomScene(std::uint64_t seed, const SceneOptions& options, ThreadPool* pool,
+                    const RenderCache* cache) {
   SceneBuilder b("room", seed, options);
   Rng& rng = b.rng();
   using Res = TextureResolution;
@@ -237,7 +238,7 @@ Scene MakeRoomScene(std::uint64_t seed, const SceneOptions& options, ThreadPool*
   region.yaw_spread_deg = 180.0;
   region.pitch_deg = -10.0;
   b.set_camera_region(region);
-  return b.Build(pool);
+  return b.Build(pool, cache);
 }
 
 }  // namespace mgso::synth

@@ -9,6 +9,7 @@
 
 #include "mgso/io/dataset.h"
 #include "mgso/synth/photometric_effects.h"
+#include "mgso/synth/render_cache.h"
 #include "mgso/synth/renderer.h"
 #include "mgso/synth/scene.h"
 #include "mgso/synth/synth_options.h"
@@ -31,8 +32,11 @@ struct SynthFrame {
 
 class SequenceGenerator {
  public:
-  // Validates the options (InputError) and builds the scene and trajectory (about a second).
-  explicit SequenceGenerator(const SynthOptions& options);
+  // Validates the options (InputError) and builds the scene and trajectory (seconds). With a
+  // cache (render_cache.h), the scene's bake and rendered frames are read from it when
+  // another process made them, and stored otherwise; the frames are the same bit for bit.
+  explicit SequenceGenerator(const SynthOptions& options,
+                             std::shared_ptr<const RenderCache> cache = nullptr);
   ~SequenceGenerator();
   SequenceGenerator(const SequenceGenerator&) = delete;
   SequenceGenerator& operator=(const SequenceGenerator&) = delete;
@@ -52,6 +56,10 @@ class SequenceGenerator {
 
   // Renders frame `index` (0-based, < size()).
   SynthFrame RenderFrame(int index) const;
+  // The radiance and depth at any pose (through the cache when there is one).
+  RadianceFrame RenderRadiance(const SE3d& world_from_cam) const;
+  // The clean 8-bit image at any pose (Renderer::Render, through the cache).
+  RenderedFrame RenderClean(const SE3d& world_from_cam) const;
 
  private:
   SynthOptions options_;
@@ -62,6 +70,8 @@ class SequenceGenerator {
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<PhotometricCamera> photometric_;
   std::vector<io::TimedPose> ground_truth_;
+  std::shared_ptr<const RenderCache> cache_;
+  std::uint64_t view_key_ = 0;  // hash of what a view depends on besides its pose
 };
 
 }  // namespace mgso::synth

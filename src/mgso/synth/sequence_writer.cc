@@ -158,10 +158,10 @@ void PrepareOutputFolder(const fs::path& folder) {
 }
 
 void WriteSequence(const fs::path& folder, const SynthOptions& options,
-                   const ProgressCallback& progress) {
+                   const ProgressCallback& progress, std::shared_ptr<const RenderCache> cache) {
   options.Validate();
   PrepareOutputFolder(folder);
-  const SequenceGenerator generator(options);
+  const SequenceGenerator generator(options, std::move(cache));
   const SynthOptions& resolved = generator.options();
   const std::string& format = resolved.format;
   io::WriteTextFileAtomic(folder / kConfigFile,

@@ -20,9 +20,11 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "mgso/image/image.h"
+#include "mgso/synth/render_cache.h"
 #include "mgso/synth/synth_options.h"
 
 namespace mgso::synth {
@@ -41,8 +43,10 @@ using ProgressCallback = std::function<void(int, int)>;
 // is not a previous synth output (it has no synth_config.yaml), or on any write failure. A
 // previous synth output is replaced: the files and folders a synth run writes are removed
 // first, anything else is left alone.
+// `cache` (optional, render_cache.h) keeps the scene's bake and the frames for the next run.
 void WriteSequence(const std::filesystem::path& folder, const SynthOptions& options,
-                   const ProgressCallback& progress = {});
+                   const ProgressCallback& progress = {},
+                   std::shared_ptr<const RenderCache> cache = nullptr);
 
 // The checks and clean-up WriteSequence does before writing (exposed for tests).
 void PrepareOutputFolder(const std::filesystem::path& folder);

@@ -13,7 +13,9 @@ ImageF ToFloatVignette(const ImageU16& image) {
 
 }  // namespace
 
-SyntheticDataset::SyntheticDataset(const SynthOptions& options) : generator_(options) {
+SyntheticDataset::SyntheticDataset(const SynthOptions& options,
+                                   std::shared_ptr<const RenderCache> cache)
+    : generator_(options, std::move(cache)) {
   const SynthOptions& o = generator_.options();
   const PinholeCamera& k = generator_.camera();
   info_.format = "synthetic";

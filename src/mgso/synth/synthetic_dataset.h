@@ -12,8 +12,10 @@ namespace mgso::synth {
 
 class SyntheticDataset : public io::Dataset {
  public:
-  // Validates the options (InputError) and builds the scene (about a second).
-  explicit SyntheticDataset(const SynthOptions& options);
+  // Validates the options (InputError) and builds the scene (seconds; `cache`: see
+  // SequenceGenerator).
+  explicit SyntheticDataset(const SynthOptions& options,
+                            std::shared_ptr<const RenderCache> cache = nullptr);
 
   const io::SequenceInfo& info() const override { return info_; }
   std::optional<int> size() const override { return generator_.size(); }

@@ -55,7 +55,8 @@ TEST(RunSettings, RejectsUnknownMapperPriorityAndBadThreads) {
 // paced by the clock alone (rendering a frame takes longer than its period).
 class MemoryDataset : public io::Dataset {
  public:
-  explicit MemoryDataset(const synth::SynthOptions& options) : source_(options) {
+  explicit MemoryDataset(const synth::SynthOptions& options)
+      : source_(options, synth::RenderCacheFromEnvironment()) {
     for (int i = 0; i < *source_.size(); ++i) frames_.push_back(source_.ReadFrame(i));
   }
   const io::SequenceInfo& info() const override { return source_.info(); }
