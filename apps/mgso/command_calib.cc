@@ -20,16 +20,6 @@ struct CalibArgs {
   std::string output;
 };
 
-std::string JoinParams(const std::vector<double>& params) {
-  std::string out;
-  char buffer[32];
-  for (double v : params) {
-    std::snprintf(buffer, sizeof(buffer), "%s%.6g", out.empty() ? "" : " ", v);
-    out += buffer;
-  }
-  return out;
-}
-
 int RunCalib(const CalibArgs& args) {
   const CameraCalibration calibration = ReadDsoCameraFile(args.camera_file);
   const Undistorter undistorter(calibration.input, calibration.output, {}, args.camera_file);

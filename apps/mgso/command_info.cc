@@ -33,16 +33,6 @@ struct InfoArgs {
   std::vector<std::string> assignments;
 };
 
-std::string JoinParams(const std::vector<double>& params) {
-  std::string out;
-  char buffer[32];
-  for (double v : params) {
-    std::snprintf(buffer, sizeof(buffer), "%s%.6g", out.empty() ? "" : " ", v);
-    out += buffer;
-  }
-  return out;
-}
-
 const char* ModeName(UndistortSpec::Mode mode) {
   switch (mode) {
     case UndistortSpec::Mode::kCrop:

@@ -22,14 +22,14 @@ using odometry::KeyframePoint;
 using odometry::testing::SyntheticScene;
 using odometry::testing::SyntheticView;
 
-constexpr int kWidth = 320;
-constexpr int kHeight = 240;
+constexpr int kExtraWidth = 320;
+constexpr int kExtraHeight = 240;
 
 // A window of keyframes at ground-truth poses (frames 0, 6, 12, …) and the frames between.
 class ExtraPointsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    scene_ = new SyntheticScene("room", kWidth, kHeight, 300);
+    scene_ = new SyntheticScene("room", kExtraWidth, kExtraHeight, 300);
     for (int i = 0; i <= 18; ++i) {
       views_.push_back(scene_->View(scene_->TrajectoryPose(i), 1.0f, 0.0f, i));
     }

@@ -17,7 +17,7 @@ using testing::MatrixNear;
 using testing::NumericJacobian;
 using testing::RandomLie;
 
-const std::vector<double> kTestAngles = {0.0,    1e-9, 1e-6,   1e-3, 0.05, 0.0999, 0.1001,
+const std::vector<double> kAnglesWithZero = {0.0,    1e-9, 1e-6,   1e-3, 0.05, 0.0999, 0.1001,
                                          0.9999, 1.0,  1.0001, 2.0,  2.5,  3.0};
 
 Vec6d Tangent(const Vec3d& upsilon, const Vec3d& omega) {
@@ -37,7 +37,7 @@ TEST(SE3, TangentIsTranslationFirst) {
 
 TEST(SE3, ExpMatchesMatrixExponential) {
   RandomLie random(21);
-  for (double theta : kTestAngles) {
+  for (double theta : kAnglesWithZero) {
     const Vec6d xi = Tangent(random.Vector3(2.0), theta * random.UnitVector());
     const Mat4d expected = SE3d::Hat(xi).exp();
     EXPECT_TRUE(MatrixNear(SE3d::Exp(xi).matrix(), expected, 1e-14)) << "theta " << theta;
@@ -159,7 +159,7 @@ TEST(SE3, ActionJacobianMatchesFiniteDifferences) {
 
 TEST(SE3, LeftAndRightJacobiansMatchFiniteDifferences) {
   RandomLie random(30);
-  for (double theta : kTestAngles) {
+  for (double theta : kAnglesWithZero) {
     const Vec6d xi = Tangent(random.Vector3(2.0), theta * random.UnitVector());
     const SE3d t = SE3d::Exp(xi);
     // Exp(ξ + δ) ≈ Exp(Jl δ) Exp(ξ) ≈ Exp(ξ) Exp(Jr δ).
@@ -180,7 +180,7 @@ TEST(SE3, LeftAndRightJacobiansMatchFiniteDifferences) {
 
 TEST(SE3, JacobianInversesMatchFiniteDifferencesOfLog) {
   RandomLie random(31);
-  for (double theta : kTestAngles) {
+  for (double theta : kAnglesWithZero) {
     const Vec6d xi = Tangent(random.Vector3(2.0), theta * random.UnitVector());
     const SE3d t = SE3d::Exp(xi);
     EXPECT_TRUE(MatrixNear(Mat6d(SE3d::LeftJacobian(xi) * SE3d::LeftJacobianInverse(xi)),

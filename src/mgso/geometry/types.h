@@ -2,10 +2,14 @@
 // Fixed-size Eigen vocabulary shared by every module: `Vec3<T>` for templated code, `Vec3d` /
 // `Vec3f` for concrete code.
 
+#include <numbers>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 namespace mgso {
+
+inline constexpr double kPi = std::numbers::pi;
 
 template <typename T>
 using Vec2 = Eigen::Matrix<T, 2, 1>;

@@ -17,8 +17,8 @@ namespace {
 using testing::ExpectInputError;
 using testing::WritePatternImage;
 
-constexpr int kWidth = 40;
-constexpr int kHeight = 30;
+constexpr int kEurocWidth = 40;
+constexpr int kEurocHeight = 30;
 constexpr std::int64_t kBaseNs = 1403715273262142976;
 constexpr std::int64_t kMs = 1'000'000;
 
@@ -56,7 +56,7 @@ std::string SensorYaml(const std::string& intrinsics = "[30.5, 31.5, 19.5, 14.5]
   out << "%YAML:1.0\n# General sensor definitions.\nsensor_type: camera\ncomment: test\n\n"
       << "T_BS:\n  cols: 4\n  rows: 4\n  data: [";
   for (int i = 0; i < 12; ++i) out << kTbs[i] << ", ";
-  out << t_bs_last_row << "]\n\nrate_hz: 20\nresolution: [" << kWidth << ", " << kHeight
+  out << t_bs_last_row << "]\n\nrate_hz: 20\nresolution: [" << kEurocWidth << ", " << kEurocHeight
       << "]\ncamera_model: pinhole\nintrinsics: " << intrinsics << " #fu, fv, cu, cv\n"
       << "distortion_model: " << distortion << "\n"
       << "distortion_coefficients: [-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05]\n";
@@ -87,7 +87,7 @@ class EurocDatasetTest : public ::testing::Test {
     for (int i = 0; i < 4; ++i) {
       const std::int64_t ns = ImageNs(i);
       csv += std::to_string(ns) + "," + std::to_string(ns) + ".png\n";
-      WritePatternImage(cam0 / "data" / (std::to_string(ns) + ".png"), kWidth, kHeight, i);
+      WritePatternImage(cam0 / "data" / (std::to_string(ns) + ".png"), kEurocWidth, kEurocHeight, i);
     }
     dir_.WriteFile("seq/mav0/cam0/data.csv", csv);
     return dir_.path() / "seq";
@@ -122,8 +122,8 @@ class EurocDatasetTest : public ::testing::Test {
 TEST_F(EurocDatasetTest, ReadsSensorYaml) {
   const auto path = dir_.WriteFile("sensor.yaml", SensorYaml());
   const EurocCameraSensor sensor = ReadEurocCameraSensor(path);
-  EXPECT_EQ(sensor.camera.width, kWidth);
-  EXPECT_EQ(sensor.camera.height, kHeight);
+  EXPECT_EQ(sensor.camera.width, kEurocWidth);
+  EXPECT_EQ(sensor.camera.height, kEurocHeight);
   EXPECT_EQ(ModelName(sensor.camera), "RadTan");
   EXPECT_EQ(Params(sensor.camera),
             (std::vector<double>{30.5, 31.5, 19.5, 14.5, -0.28340811, 0.07395907, 0.00019359,
@@ -171,7 +171,7 @@ TEST_F(EurocDatasetTest, BodyGroundTruthBecomesCameraPoses) {
   EXPECT_EQ(dataset->info().format, "euroc");
   EXPECT_EQ(dataset->info().name, "seq");
   EXPECT_EQ(dataset->info().fps, 20.0);
-  EXPECT_EQ(dataset->info().calibration.output, UndistortSpec::Crop(kWidth, kHeight));
+  EXPECT_EQ(dataset->info().calibration.output, UndistortSpec::Crop(kEurocWidth, kEurocHeight));
   ASSERT_EQ(dataset->size(), 4);
   ASSERT_EQ(dataset->ground_truth().size(), 40u);
   EXPECT_TRUE(dataset->info().grayscale == false);

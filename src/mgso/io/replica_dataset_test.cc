@@ -18,8 +18,8 @@ using testing::PinholeCameraText;
 using testing::TestPose;
 using testing::WritePatternImage;
 
-constexpr int kWidth = 24;
-constexpr int kHeight = 16;
+constexpr int kReplicaWidth = 24;
+constexpr int kReplicaHeight = 16;
 
 std::string Numbered(const char* prefix, int i, const char* extension) {
   char name[64];
@@ -42,11 +42,11 @@ class ReplicaDatasetTest : public ::testing::Test {
  protected:
   std::filesystem::path WriteSequence(int frames, int poses, bool with_camera = true) {
     auto folder = dir_.path() / "room0";
-    if (with_camera) dir_.WriteFile("room0/camera.txt", PinholeCameraText(kWidth, kHeight));
+    if (with_camera) dir_.WriteFile("room0/camera.txt", PinholeCameraText(kReplicaWidth, kReplicaHeight));
     for (int i = 0; i < frames; ++i) {
-      WritePatternImage(folder / "results" / Numbered("frame", i, ".jpg"), kWidth, kHeight, i);
+      WritePatternImage(folder / "results" / Numbered("frame", i, ".jpg"), kReplicaWidth, kReplicaHeight, i);
       WriteImage(folder / "results" / Numbered("depth", i, ".png"),
-                 ImageU16(kWidth, kHeight, static_cast<std::uint16_t>(6553.5 * (1 + i))));
+                 ImageU16(kReplicaWidth, kReplicaHeight, static_cast<std::uint16_t>(6553.5 * (1 + i))));
     }
     std::string trajectory;
     for (int i = 0; i < poses; ++i) trajectory += TrajectoryLine(TestPose(i));

@@ -24,7 +24,7 @@ TEST(TumTrajectory, ParsesOrderTxyzQxyzw) {
 }
 
 TEST(TumTrajectory, WriteReadRoundTrip) {
-  testing::ScopedTempDir dir;
+  mgso::testing::ScopedTempDir dir;
   std::vector<TimedPose> poses;
   for (int i = 0; i < 5; ++i) {
     poses.push_back({1403715273.262143 + 0.05 * i,

@@ -14,8 +14,8 @@ namespace {
 using testing::ExpectInputError;
 using testing::PinholeCameraText;
 
-constexpr int kWidth = 64;
-constexpr int kHeight = 48;
+constexpr int kVideoWidth = 64;
+constexpr int kVideoHeight = 48;
 constexpr int kFrames = 5;
 constexpr double kFps = 10.0;
 
@@ -24,14 +24,14 @@ class VideoDatasetTest : public ::testing::Test {
   void SetUp() override {
     video_ = dir_.path() / "clip.avi";
     cv::VideoWriter writer(video_.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), kFps,
-                           cv::Size(kWidth, kHeight));
+                           cv::Size(kVideoWidth, kVideoHeight));
     if (!writer.isOpened()) GTEST_SKIP() << "OpenCV cannot write MJPG .avi here";
     for (int i = 0; i < kFrames; ++i) {
       // BGR: a blue level that encodes the frame.
-      writer.write(cv::Mat(kHeight, kWidth, CV_8UC3, cv::Scalar(40.0 * i, 100, 200)));
+      writer.write(cv::Mat(kVideoHeight, kVideoWidth, CV_8UC3, cv::Scalar(40.0 * i, 100, 200)));
     }
     writer.release();
-    calibration_ = dir_.WriteFile("camera.txt", PinholeCameraText(kWidth, kHeight));
+    calibration_ = dir_.WriteFile("camera.txt", PinholeCameraText(kVideoWidth, kVideoHeight));
     options_.calibration = calibration_.string();
   }
 

@@ -14,13 +14,13 @@
 namespace mgso::mapping {
 namespace {
 
-constexpr int kWidth = 64;
-constexpr int kHeight = 48;
+constexpr int kMapperWidth = 64;
+constexpr int kMapperHeight = 48;
 
-PinholeCamera TestCamera() {
+PinholeCamera MapperTestCamera() {
   PinholeCamera camera;
-  camera.width = kWidth;
-  camera.height = kHeight;
+  camera.width = kMapperWidth;
+  camera.height = kMapperHeight;
   camera.fx = camera.fy = 50.0;
   camera.cx = 31.5;
   camera.cy = 23.5;
@@ -33,7 +33,7 @@ SE3d Pose(double x, double yaw = 0.0) {
 
 std::shared_ptr<const ImageRgb8> NoiseImage(std::uint64_t seed) {
   SplitMix64 rng(seed);
-  auto image = std::make_shared<ImageRgb8>(kWidth, kHeight);
+  auto image = std::make_shared<ImageRgb8>(kMapperWidth, kMapperHeight);
   for (std::size_t k = 0; k < image->num_values(); ++k) {
     image->data()[k] = static_cast<std::uint8_t>(rng.Below(256));
   }
@@ -43,8 +43,8 @@ std::shared_ptr<const ImageRgb8> NoiseImage(std::uint64_t seed) {
 // A textured plane 2 m ahead: every 2nd pixel a point coloured by the image.
 std::vector<odometry::KeyframePoint> ImagePoints(const ImageRgb8& image) {
   std::vector<odometry::KeyframePoint> points;
-  for (int y = 0; y < kHeight; y += 2) {
-    for (int x = 0; x < kWidth; x += 2) {
+  for (int y = 0; y < kMapperHeight; y += 2) {
+    for (int x = 0; x < kMapperWidth; x += 2) {
       odometry::KeyframePoint p;
       p.u = static_cast<float>(x);
       p.v = static_cast<float>(y);
@@ -75,7 +75,7 @@ MapperOptions TestOptions() {
 }
 
 TEST(Mapper, NothingToTrainWithoutKeyframesAndGaussians) {
-  Mapper mapper(TestOptions(), TestCamera());
+  Mapper mapper(TestOptions(), MapperTestCamera());
   EXPECT_FALSE(mapper.TrainStep());
   EXPECT_EQ(mapper.output_segment(), -1);
   EXPECT_TRUE(mapper.FinalMap().empty());
@@ -95,15 +95,15 @@ TEST(Mapper, NothingToTrainWithoutKeyframesAndGaussians) {
 TEST(Mapper, EachKeyframeFollowsThePyramidSchedule) {
   MapperOptions options = TestOptions();
   options.pyramid.sub_level_uses = {2, 3};
-  Mapper mapper(options, TestCamera());
+  Mapper mapper(options, MapperTestCamera());
   mapper.Handle(Keyframe(1, 0, Pose(0.0)));
   std::vector<int> levels;
   for (int i = 0; i < 8; ++i) {
     ASSERT_TRUE(mapper.TrainStep());
     const MapperStepInfo& step = mapper.last_step();
     levels.push_back(step.level);
-    EXPECT_EQ(step.width, kWidth >> step.level);
-    EXPECT_EQ(step.height, kHeight >> step.level);
+    EXPECT_EQ(step.width, kMapperWidth >> step.level);
+    EXPECT_EQ(step.height, kMapperHeight >> step.level);
   }
   EXPECT_EQ(levels, (std::vector<int>{2, 2, 1, 1, 1, 0, 0, 0}));
   EXPECT_EQ(mapper.stats().iterations_per_level, (std::vector<int>{3, 3, 2}));
@@ -119,7 +119,7 @@ TEST(Mapper, EachKeyframeFollowsThePyramidSchedule) {
 TEST(Mapper, PoseUpdatesMoveTheTrainingViewsNotTheGaussians) {
   MapperOptions options = TestOptions();
   options.pyramid.sub_level_uses = {};
-  Mapper mapper(options, TestCamera());
+  Mapper mapper(options, MapperTestCamera());
   mapper.Handle(Keyframe(1, 0, Pose(0.0)));
   const std::vector<float> seeded_positions = mapper.Map(0).position;
   ASSERT_TRUE(mapper.TrainStep());
@@ -150,7 +150,7 @@ TEST(Mapper, PoseUpdatesMoveTheTrainingViewsNotTheGaussians) {
   EXPECT_FALSE(mapper.KeyframeInfo(0, 2).has_value());
 
   // Only training moved the Gaussians (by small steps), not the pose updates.
-  Mapper untrained(options, TestCamera());
+  Mapper untrained(options, MapperTestCamera());
   untrained.Handle(Keyframe(1, 0, Pose(0.0)));
   untrained.Handle(update);
   untrained.Handle(final_event);
@@ -158,7 +158,7 @@ TEST(Mapper, PoseUpdatesMoveTheTrainingViewsNotTheGaussians) {
 }
 
 TEST(Mapper, SegmentsKeepSeparateMapsAndTheLargestIsTheOutput) {
-  Mapper mapper(TestOptions(), TestCamera());
+  Mapper mapper(TestOptions(), MapperTestCamera());
   mapper.Handle(odometry::SegmentStartEvent{0, 0});
   mapper.Handle(Keyframe(1, 0, Pose(0.0)));
   mapper.Handle(Keyframe(2, 0, Pose(0.5)));
@@ -212,7 +212,7 @@ TEST(Mapper, SegmentsKeepSeparateMapsAndTheLargestIsTheOutput) {
 
   const ImageRgb8 render0 = mapper.Render(0, Pose(0.0));
   const ImageRgb8 render1 = mapper.Render(1, Pose(0.0));
-  EXPECT_EQ(render0.width(), kWidth);
+  EXPECT_EQ(render0.width(), kMapperWidth);
   EXPECT_NE(std::vector<std::uint8_t>(render0.data(), render0.data() + render0.num_values()),
             std::vector<std::uint8_t>(render1.data(), render1.data() + render1.num_values()));
   const ImageRgb8 nothing = mapper.Render(7, Pose(0.0));  // no such segment: background
@@ -237,8 +237,8 @@ MapperRun RunMapper(std::uint64_t seed, int densify_interval, bool interleaved) 
   options.seed = seed;
   options.trainer.densification.interval = densify_interval;
   options.trainer.render.num_threads = 2;
-  Mapper mapper(options, TestCamera());
-  Mapper seeding_only(options, TestCamera());
+  Mapper mapper(options, MapperTestCamera());
+  Mapper seeding_only(options, MapperTestCamera());
   MapperRun run;
   auto train = [&](int steps) {
     for (int i = 0; i < steps; ++i) {
@@ -290,21 +290,21 @@ TEST(Mapper, SameEventsAndSeedGiveTheSameTrainedMap) {
 }
 
 TEST(Mapper, BadKeyframesAndCamerasAreInputErrors) {
-  Mapper mapper(TestOptions(), TestCamera());
+  Mapper mapper(TestOptions(), MapperTestCamera());
   odometry::KeyframeEvent no_image = Keyframe(1, 0, Pose(0.0));
   no_image.rgb = nullptr;
   EXPECT_THROW(mapper.Handle(no_image), InputError);
   odometry::KeyframeEvent wrong_size = Keyframe(1, 0, Pose(0.0));
-  wrong_size.rgb = std::make_shared<const ImageRgb8>(kWidth / 2, kHeight);
+  wrong_size.rgb = std::make_shared<const ImageRgb8>(kMapperWidth / 2, kMapperHeight);
   EXPECT_THROW(mapper.Handle(wrong_size), InputError);
   EXPECT_EQ(mapper.num_keyframes(), 0);
 
-  PinholeCamera tiny = TestCamera();
+  PinholeCamera tiny = MapperTestCamera();
   tiny.width = 3;
   EXPECT_THROW(Mapper(TestOptions(), tiny), InputError);
   MapperOptions bad = TestOptions();
   bad.seeding.render_level = 9;
-  EXPECT_THROW(Mapper(bad, TestCamera()), InputError);
+  EXPECT_THROW(Mapper(bad, MapperTestCamera()), InputError);
 }
 
 }  // namespace

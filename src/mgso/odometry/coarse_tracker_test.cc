@@ -14,6 +14,7 @@
 namespace mgso::odometry {
 namespace {
 
+using testing::RotationErrorDeg;
 using testing::SyntheticScene;
 using testing::SyntheticView;
 
@@ -51,10 +52,6 @@ class CoarseTrackerTest : public ::testing::Test {
 };
 SyntheticScene* CoarseTrackerTest::room_ = nullptr;
 SyntheticScene* CoarseTrackerTest::office_ = nullptr;
-
-double RotationErrorDeg(const SE3d& a, const SE3d& b) {
-  return (a.rotation().Inverse() * b.rotation()).Log().norm() * 180.0 / std::numbers::pi;
-}
 
 // Size of a motion as the displacement of a scene point at the median depth: translation
 // plus rotation angle × depth (so that pure rotations have a size too).

@@ -15,12 +15,9 @@
 namespace mgso::odometry {
 namespace {
 
+using testing::RotationErrorDeg;
 using testing::SyntheticScene;
 using testing::SyntheticView;
-
-double RotationErrorDeg(const SE3d& a, const SE3d& b) {
-  return (a.rotation().Inverse() * b.rotation()).Log().norm() * 180.0 / std::numbers::pi;
-}
 
 double AngleDeg(const Vec3d& a, const Vec3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 /

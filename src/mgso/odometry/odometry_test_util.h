@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <numbers>
 #include <random>
 #include <string>
 #include <vector>
@@ -61,6 +62,11 @@ class SyntheticScene {
  private:
   std::unique_ptr<synth::SequenceGenerator> generator_;
 };
+
+// Angle of the relative rotation between two poses, in degrees.
+inline double RotationErrorDeg(const SE3d& a, const SE3d& b) {
+  return (a.rotation().Inverse() * b.rotation()).Log().norm() * 180.0 / std::numbers::pi;
+}
 
 // A smooth analytic image for Jacobian tests: low frequencies, so that the bilinear
 // surface's slope matches the interpolated central-difference gradient to about 1 % and

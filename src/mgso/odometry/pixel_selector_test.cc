@@ -30,7 +30,7 @@ FramePyramid RenderPyramid(const std::string& scene, int index) {
   return BuildFramePyramid(RgbToGray(generator.RenderFrame(index).rgb), generator.camera());
 }
 
-PinholeCamera TestCamera(int w, int h) {
+PinholeCamera SelectorTestCamera(int w, int h) {
   return {w, h, 0.8 * w, 0.8 * w, (w - 1) / 2.0, (h - 1) / 2.0};
 }
 
@@ -250,7 +250,7 @@ FramePyramid HandBuiltPyramid(const ImageF& squared_gradient) {
   FramePyramid pyramid;
   pyramid.images.emplace_back(squared_gradient.width(), squared_gradient.height());
   pyramid.squared_gradients.push_back(squared_gradient);
-  pyramid.cameras.push_back(TestCamera(squared_gradient.width(), squared_gradient.height()));
+  pyramid.cameras.push_back(SelectorTestCamera(squared_gradient.width(), squared_gradient.height()));
   return pyramid;
 }
 
@@ -318,7 +318,7 @@ TEST(PixelSelector, SmoothPatternSelectsCoarseLevelPixels) {
       intensity(x, y) = static_cast<float>(128.0 + amplitude * std::sin(k * x) * std::cos(k * y));
     }
   }
-  const FramePyramid frame = BuildFramePyramid(intensity, TestCamera(kW, kH));
+  const FramePyramid frame = BuildFramePyramid(intensity, SelectorTestCamera(kW, kH));
   PixelSelector selector;
   const auto pixels = selector.Select(frame, 2000);
   int left[5] = {0, 0, 0, 0, 0};
@@ -336,7 +336,7 @@ TEST(PixelSelector, SmoothPatternSelectsCoarseLevelPixels) {
 TEST(PixelSelector, NothingSelectedInAFlatImage) {
   const ImageF flat(64, 48, 100.0f);
   PixelSelector selector;
-  EXPECT_TRUE(selector.Select(BuildFramePyramid(flat, TestCamera(64, 48)), 100).empty());
+  EXPECT_TRUE(selector.Select(BuildFramePyramid(flat, SelectorTestCamera(64, 48)), 100).empty());
   EXPECT_EQ(selector.potential(), 1);
 }
 
@@ -363,7 +363,7 @@ TEST(PixelSelector, OptionsAreValidatedAndListed) {
   rejects([](auto& o) { o.border = -1; });
 
   PixelSelector selector;
-  const FramePyramid frame = BuildFramePyramid(ImageF(32, 32), TestCamera(32, 32));
+  const FramePyramid frame = BuildFramePyramid(ImageF(32, 32), SelectorTestCamera(32, 32));
   EXPECT_THROW(selector.Select(frame, 0), InputError);
   EXPECT_THROW(selector.Select(frame, 10, -1.0f), InputError);
 }

@@ -453,27 +453,27 @@ GaussianParams<float> RowParams(const Gaussians& g, std::size_t i) {
   return p;
 }
 
-constexpr int kLanes = 16;  // Gaussians per SIMD block (one AVX-512 register of floats)
+constexpr int kProjectionLanes = 16;  // Gaussians per SIMD block (one AVX-512 register of floats)
 
-// Rows [begin, begin + count) of the map into lanes, count ≤ kLanes; the lanes past count
+// Rows [begin, begin + count) of the map into lanes, count ≤ kProjectionLanes; the lanes past count
 // repeat row `begin` so that they hold valid values (their results are dropped).
 template <int kDims>
 void GatherRows(const float* rows /*[N, kDims]*/, int begin, int count,
-                Lane<float, kLanes>* lanes /*[kDims]*/) {
+                Lane<float, kProjectionLanes>* lanes /*[kDims]*/) {
   // (A one-column block must be column-major for Eigen; it is the same memory.)
-  using Block = Eigen::Array<float, kLanes, kDims, kDims == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
-  if (count == kLanes) {  // a transpose of the [kLanes, kDims] block
+  using Block = Eigen::Array<float, kProjectionLanes, kDims, kDims == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
+  if (count == kProjectionLanes) {  // a transpose of the [kProjectionLanes, kDims] block
     const Eigen::Map<const Block> block(rows + static_cast<std::ptrdiff_t>(kDims) * begin);
     for (int k = 0; k < kDims; ++k) lanes[k] = block.col(k);
     return;
   }
-  for (int l = 0; l < kLanes; ++l) {
+  for (int l = 0; l < kProjectionLanes; ++l) {
     const std::ptrdiff_t i = begin + (l < count ? l : 0);
     for (int k = 0; k < kDims; ++k) lanes[k][l] = rows[kDims * i + k];
   }
 }
 
-void GatherLanes(const Gaussians& g, int begin, int count, GaussianLanes<float, kLanes>* lanes) {
+void GatherLanes(const Gaussians& g, int begin, int count, GaussianLanes<float, kProjectionLanes>* lanes) {
   GatherRows<3>(g.position.data(), begin, count, lanes->position.data());
   GatherRows<3>(g.log_scale.data(), begin, count, lanes->log_scale.data());
   GatherRows<4>(g.rotation.data(), begin, count, lanes->rotation.data());
@@ -497,12 +497,12 @@ void GatherLanes(const Gaussians& g, int begin, int count, GaussianLanes<float, 
 }
 
 // The first `count` lanes into rows begin.. of *out; culled rows get zeros.
-void ScatterLanes(const ProjectedLanes<float, kLanes>& p, int begin, int count,
+void ScatterLanes(const ProjectedLanes<float, kProjectionLanes>& p, int begin, int count,
                   ProjectedGaussians* out) {
   for (int l = 0; l < count; ++l) {
     const auto i = static_cast<std::size_t>(begin + l);
     const bool visible = p.visible[l];
-    const auto value = [visible, l](const Lane<float, kLanes>& lane) {
+    const auto value = [visible, l](const Lane<float, kProjectionLanes>& lane) {
       return visible ? lane[l] : 0.0f;
     };
     for (std::size_t k = 0; k < 2; ++k) out->mean2d[2 * i + k] = value(p.mean2d[k]);
@@ -562,10 +562,10 @@ void ProjectGaussians(const Gaussians& gaussians, const View& view,
   const ProjectionCamera<float> camera = MakeProjectionCamera<float>(view, options);
   const int sh_degree = gaussians.sh_degree;
   ForRows(n, pool, [&](int begin, int end) {
-    GaussianLanes<float, kLanes> lanes;
-    ProjectedLanes<float, kLanes> projected;
-    for (int block = begin; block < end; block += kLanes) {
-      const int count = std::min(kLanes, end - block);
+    GaussianLanes<float, kProjectionLanes> lanes;
+    ProjectedLanes<float, kProjectionLanes> projected;
+    for (int block = begin; block < end; block += kProjectionLanes) {
+      const int count = std::min(kProjectionLanes, end - block);
       GatherLanes(gaussians, block, count, &lanes);
       ProjectLanes(camera, options, sh_degree, lanes, &projected);
       ScatterLanes(projected, block, count, out);

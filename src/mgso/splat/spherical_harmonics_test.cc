@@ -32,7 +32,7 @@ std::vector<double> RandomCoefficients(std::mt19937& rng, int count, double spre
   return c;
 }
 
-void ExpectNear(const VectorXd& analytic, const VectorXd& numeric, double tolerance) {
+void ExpectShNear(const VectorXd& analytic, const VectorXd& numeric, double tolerance) {
   ASSERT_EQ(analytic.size(), numeric.size());
   const double scale = std::max(1.0, numeric.cwiseAbs().maxCoeff());
   for (Eigen::Index i = 0; i < analytic.size(); ++i) {
@@ -109,7 +109,7 @@ TEST(SphericalHarmonics, BasisVjpMatchesFiniteDifferences) {
       for (std::size_t k = 0; k < kMaxShBasis; ++k) sum += weights[k] * y[k];
       return sum;
     };
-    ExpectNear(ShBasisVjp(degree, dir, weights), testing::NumericGradient(loss, dir), 1e-8);
+    ExpectShNear(ShBasisVjp(degree, dir, weights), testing::NumericGradient(loss, dir), 1e-8);
   }
 }
 
@@ -119,7 +119,7 @@ TEST(SphericalHarmonics, ViewDirectionVjpMatchesFiniteDifferences) {
   const Vec3d v_dir(0.7, -0.4, 1.3);
   EXPECT_NEAR(ViewDirection(position, centre).norm(), 1.0, 1e-15);
   const auto loss = [&](const VectorXd& x) { return v_dir.dot(ViewDirection<double>(x, centre)); };
-  ExpectNear(ViewDirectionVjp(position, centre, v_dir), testing::NumericGradient(loss, position),
+  ExpectShNear(ViewDirectionVjp(position, centre, v_dir), testing::NumericGradient(loss, position),
              1e-8);
   EXPECT_EQ(ViewDirectionVjp(centre, centre, v_dir), Vec3d::Zero());
 }
@@ -171,7 +171,7 @@ TEST(SphericalHarmonics, ColorVjpMatchesFiniteDifferencesAtEveryDegree) {
       grad.f_dc = v_f_dc;
       grad.sh_rest = v_sh_rest;
       grad.dir = v_dir;
-      ExpectNear(grad.Pack(), testing::NumericGradient(loss, in.Pack()), 1e-8);
+      ExpectShNear(grad.Pack(), testing::NumericGradient(loss, in.Pack()), 1e-8);
     }
   }
 }
@@ -208,7 +208,7 @@ TEST(SphericalHarmonics, ColorVjpThroughThePositionMatchesFiniteDifferences) {
   const Vec3d dir = ViewDirection(position, centre);
   const Vec3d v_dir =
       ShColorVjp(3, dir, in.f_dc.data(), in.sh_rest.data(), v_rgb, v_f_dc.data(), v_sh_rest.data());
-  ExpectNear(ViewDirectionVjp(position, centre, v_dir), testing::NumericGradient(loss, position),
+  ExpectShNear(ViewDirectionVjp(position, centre, v_dir), testing::NumericGradient(loss, position),
              1e-8);
 }
 

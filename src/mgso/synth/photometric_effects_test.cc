@@ -23,7 +23,7 @@ TEST(PhotometricCamera, CleanCameraIsTheLinearEightBitImage) {
   const PhotometricCamera camera({}, 64, 48, 31.5, 23.5, 10.0, 1);
   const ImageRgbF radiance = Ramp(64, 48);
   const ImageRgb8 a = camera.Expose(radiance, camera.ExposureMs(3.0), 7);
-  const ImageRgb8 b = ToRgb8(radiance);
+  const ImageRgb8 b = RadianceToRgb8(radiance);
   EXPECT_TRUE(std::equal(a.data(), a.data() + a.num_values(), b.data()));
   EXPECT_DOUBLE_EQ(camera.ExposureMs(0.0), PhotometricOptions{}.exposure_ms);
 }

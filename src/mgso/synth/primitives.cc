@@ -11,7 +11,6 @@
 namespace mgso::synth {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 // The frame of a planar face: its centre, visible-side normal, tangents and extent.
 struct PlanarFrame {

@@ -349,10 +349,10 @@ RadianceFrame Renderer::RenderRadiance(const SE3d& world_from_cam) const {
 
 RenderedFrame Renderer::Render(const SE3d& world_from_cam) const {
   RadianceFrame radiance = RenderRadiance(world_from_cam);
-  return {ToRgb8(radiance.radiance), std::move(radiance.depth)};
+  return {RadianceToRgb8(radiance.radiance), std::move(radiance.depth)};
 }
 
-ImageRgb8 ToRgb8(const ImageRgbF& radiance) {
+ImageRgb8 RadianceToRgb8(const ImageRgbF& radiance) {
   ImageRgb8 out(radiance.width(), radiance.height());
   const float* in = radiance.data();
   std::uint8_t* o = out.data();

@@ -96,6 +96,6 @@ class Renderer {
 };
 
 // 8-bit conversion used by the clean camera: round(255 · clamp(v, 0, 1)).
-ImageRgb8 ToRgb8(const ImageRgbF& radiance);
+ImageRgb8 RadianceToRgb8(const ImageRgbF& radiance);
 
 }  // namespace mgso::synth

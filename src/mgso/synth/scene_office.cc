@@ -13,7 +13,6 @@
 namespace mgso::synth {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 // Office interior: x in [-3.5, 3.5], y in [-3, 3], z in [0, 2.7].
 constexpr double kWidth = 7.0;

@@ -121,7 +121,7 @@ RadianceFrame SequenceGenerator::RenderRadiance(const SE3d& world_from_cam) cons
 
 RenderedFrame SequenceGenerator::RenderClean(const SE3d& world_from_cam) const {
   RadianceFrame radiance = RenderRadiance(world_from_cam);
-  return {ToRgb8(radiance.radiance), std::move(radiance.depth)};
+  return {RadianceToRgb8(radiance.radiance), std::move(radiance.depth)};
 }
 
 double SequenceGenerator::ExposureMs(int index) const {

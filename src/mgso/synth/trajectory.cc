@@ -13,7 +13,6 @@
 namespace mgso::synth {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 // Draws are scaled to this fraction of the speed limits, leaving room for the sampling of
 // the check to miss a peak.

@@ -1,0 +1,1 @@
+// Compiled only to build a precompiled header (cmake/MgsoPrecompiledHeaders.cmake).
