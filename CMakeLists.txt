@@ -10,10 +10,6 @@ option(MGSO_WERROR "Treat compiler warnings as errors" OFF)
 option(MGSO_ASAN "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(MGSO_TSAN "Build with ThreadSanitizer" OFF)
 option(MGSO_NATIVE "Optimize for the build machine's CPU (-march=native)" ON)
-# A clean build on 2 cores parses Eigen, the standard library and GoogleTest again for every
-# file; precompiled once for the libraries and once for the tests, they are read instead
-# (cmake/MgsoPrecompiledHeaders.cmake).
-option(MGSO_PCH "Precompiled headers for the common heavy includes" ON)
 
 if(MGSO_ASAN AND MGSO_TSAN)
   message(FATAL_ERROR "MGSO_ASAN and MGSO_TSAN cannot be combined")
@@ -36,10 +32,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  # ccache caches files compiled with a precompiled header only with this sloppiness.
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
-      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
-      ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
 include(cmake/MgsoCompileOptions.cmake)
@@ -90,8 +83,6 @@ endif()
 # Test data shipped beside the project (real dataset files for format tests).
 set(MGSO_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder with real dataset files used by format tests")
-
-include(cmake/MgsoPrecompiledHeaders.cmake)
 
 add_subdirectory(src/mgso)
 add_subdirectory(apps)

@@ -16,7 +16,6 @@ function(mgso_add_library)
     add_library(${target} STATIC ${ARG_SRCS})
     target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/src)
     target_link_libraries(${target} PUBLIC ${ARG_DEPS} PRIVATE mgso_compile_options ${ARG_PRIVATE_DEPS})
-    mgso_use_pch(${target} library)
   else()
     add_library(${target} INTERFACE)
     target_include_directories(${target} INTERFACE ${PROJECT_SOURCE_DIR}/src)
@@ -36,7 +35,6 @@ function(mgso_add_test)
                         mgso_compile_options)
   target_compile_definitions(${target} PRIVATE
     MGSO_SHARED_DATA_DIR="${MGSO_SHARED_DATA_DIR}")
-  mgso_use_pch(${target} test)
   gtest_discover_tests(${target}
     DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "${ARG_NAME};${ARG_LABELS}" ENVIRONMENT "${MGSO_TEST_ENVIRONMENT}"
@@ -51,5 +49,4 @@ function(mgso_add_benchmark)
   set(target mgso_${ARG_NAME}_bench)
   add_executable(${target} ${ARG_SRCS})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} benchmark::benchmark mgso_compile_options)
-  mgso_use_pch(${target} library)
 endfunction()

@@ -16,7 +16,6 @@ function(mgso_add_e2e_test name)
   target_compile_definitions(${name} PRIVATE MGSO_BINARY="$<TARGET_FILE:mgso>"
                              MGSO_SHARED_DATA_DIR="${MGSO_SHARED_DATA_DIR}")
   add_dependencies(${name} mgso)
-  mgso_use_pch(${name} test)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS "e2e" ENVIRONMENT "${MGSO_TEST_ENVIRONMENT}"
                                   FIXTURES_REQUIRED render_cache COST ${ARG_COST})

@@ -11,4 +11,3 @@ add_executable(mgso
   command_train.cc)
 target_include_directories(mgso PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(mgso PRIVATE mgso::util mgso::camera mgso::io mgso::synth mgso::system CLI11::CLI11 mgso_compile_options)
-mgso_use_pch(mgso library)

@@ -1,1 +1,0 @@
-// Compiled only to build a precompiled header (cmake/MgsoPrecompiledHeaders.cmake).
