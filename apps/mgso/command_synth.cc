@@ -62,11 +62,14 @@ int RunSynth(const SynthArgs& args, const CLI::App& sub) {
   Stopwatch watch;
   std::unique_ptr<ProgressReporter> progress;
   // MGSO_RENDER_CACHE (a folder) keeps scene bakes and frames between runs (the test suite).
-  synth::WriteSequence(args.output, options, [&](int done, int total) {
-    // Created on the first frame, so that scene building does not count in its rate.
-    if (!progress) progress = std::make_unique<ProgressReporter>("synth", total);
-    progress->Update(done);
-  }, synth::RenderCacheFromEnvironment());
+  synth::WriteSequence(
+      args.output, options,
+      [&](int done, int total) {
+        // Created on the first frame, so that scene building does not count in its rate.
+        if (!progress) progress = std::make_unique<ProgressReporter>("synth", total);
+        progress->Update(done);
+      },
+      synth::RenderCacheFromEnvironment());
   if (progress) progress->Finish();
   std::printf("wrote %d frames of '%s' (%dx%d, %s) to %s in %.1f s\n", options.frames,
               options.scene.c_str(), options.width, options.height, options.format.c_str(),

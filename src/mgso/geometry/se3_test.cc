@@ -18,7 +18,7 @@ using testing::NumericJacobian;
 using testing::RandomLie;
 
 const std::vector<double> kAnglesWithZero = {0.0,    1e-9, 1e-6,   1e-3, 0.05, 0.0999, 0.1001,
-                                         0.9999, 1.0,  1.0001, 2.0,  2.5,  3.0};
+                                             0.9999, 1.0,  1.0001, 2.0,  2.5,  3.0};
 
 Vec6d Tangent(const Vec3d& upsilon, const Vec3d& omega) {
   Vec6d xi;

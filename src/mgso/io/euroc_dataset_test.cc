@@ -87,7 +87,8 @@ class EurocDatasetTest : public ::testing::Test {
     for (int i = 0; i < 4; ++i) {
       const std::int64_t ns = ImageNs(i);
       csv += std::to_string(ns) + "," + std::to_string(ns) + ".png\n";
-      WritePatternImage(cam0 / "data" / (std::to_string(ns) + ".png"), kEurocWidth, kEurocHeight, i);
+      WritePatternImage(cam0 / "data" / (std::to_string(ns) + ".png"), kEurocWidth, kEurocHeight,
+                        i);
     }
     dir_.WriteFile("seq/mav0/cam0/data.csv", csv);
     return dir_.path() / "seq";

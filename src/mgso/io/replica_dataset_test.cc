@@ -42,11 +42,14 @@ class ReplicaDatasetTest : public ::testing::Test {
  protected:
   std::filesystem::path WriteSequence(int frames, int poses, bool with_camera = true) {
     auto folder = dir_.path() / "room0";
-    if (with_camera) dir_.WriteFile("room0/camera.txt", PinholeCameraText(kReplicaWidth, kReplicaHeight));
+    if (with_camera)
+      dir_.WriteFile("room0/camera.txt", PinholeCameraText(kReplicaWidth, kReplicaHeight));
     for (int i = 0; i < frames; ++i) {
-      WritePatternImage(folder / "results" / Numbered("frame", i, ".jpg"), kReplicaWidth, kReplicaHeight, i);
-      WriteImage(folder / "results" / Numbered("depth", i, ".png"),
-                 ImageU16(kReplicaWidth, kReplicaHeight, static_cast<std::uint16_t>(6553.5 * (1 + i))));
+      WritePatternImage(folder / "results" / Numbered("frame", i, ".jpg"), kReplicaWidth,
+                        kReplicaHeight, i);
+      WriteImage(
+          folder / "results" / Numbered("depth", i, ".png"),
+          ImageU16(kReplicaWidth, kReplicaHeight, static_cast<std::uint16_t>(6553.5 * (1 + i))));
     }
     std::string trajectory;
     for (int i = 0; i < poses; ++i) trajectory += TrajectoryLine(TestPose(i));

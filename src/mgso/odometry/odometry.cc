@@ -244,8 +244,8 @@ std::vector<TrajectoryEntry> Odometry::Trajectory() const {
     if (!r.tracked) continue;
     const auto own = keyframe_of_frame.find({r.segment, r.frame_id});
     if (own != keyframe_of_frame.end()) {
-      out.push_back({r.frame_id, r.timestamp, r.segment, true,
-                     keyframes[own->second].world_from_cam});
+      out.push_back(
+          {r.frame_id, r.timestamp, r.segment, true, keyframes[own->second].world_from_cam});
       continue;
     }
     int reference = r.reference_keyframe;

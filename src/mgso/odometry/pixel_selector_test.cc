@@ -250,7 +250,8 @@ FramePyramid HandBuiltPyramid(const ImageF& squared_gradient) {
   FramePyramid pyramid;
   pyramid.images.emplace_back(squared_gradient.width(), squared_gradient.height());
   pyramid.squared_gradients.push_back(squared_gradient);
-  pyramid.cameras.push_back(SelectorTestCamera(squared_gradient.width(), squared_gradient.height()));
+  pyramid.cameras.push_back(
+      SelectorTestCamera(squared_gradient.width(), squared_gradient.height()));
   return pyramid;
 }
 

@@ -461,7 +461,8 @@ template <int kDims>
 void GatherRows(const float* rows /*[N, kDims]*/, int begin, int count,
                 Lane<float, kProjectionLanes>* lanes /*[kDims]*/) {
   // (A one-column block must be column-major for Eigen; it is the same memory.)
-  using Block = Eigen::Array<float, kProjectionLanes, kDims, kDims == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
+  using Block =
+      Eigen::Array<float, kProjectionLanes, kDims, kDims == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
   if (count == kProjectionLanes) {  // a transpose of the [kProjectionLanes, kDims] block
     const Eigen::Map<const Block> block(rows + static_cast<std::ptrdiff_t>(kDims) * begin);
     for (int k = 0; k < kDims; ++k) lanes[k] = block.col(k);
@@ -473,7 +474,8 @@ void GatherRows(const float* rows /*[N, kDims]*/, int begin, int count,
   }
 }
 
-void GatherLanes(const Gaussians& g, int begin, int count, GaussianLanes<float, kProjectionLanes>* lanes) {
+void GatherLanes(const Gaussians& g, int begin, int count,
+                 GaussianLanes<float, kProjectionLanes>* lanes) {
   GatherRows<3>(g.position.data(), begin, count, lanes->position.data());
   GatherRows<3>(g.log_scale.data(), begin, count, lanes->log_scale.data());
   GatherRows<4>(g.rotation.data(), begin, count, lanes->rotation.data());

@@ -120,7 +120,7 @@ TEST(SphericalHarmonics, ViewDirectionVjpMatchesFiniteDifferences) {
   EXPECT_NEAR(ViewDirection(position, centre).norm(), 1.0, 1e-15);
   const auto loss = [&](const VectorXd& x) { return v_dir.dot(ViewDirection<double>(x, centre)); };
   ExpectShNear(ViewDirectionVjp(position, centre, v_dir), testing::NumericGradient(loss, position),
-             1e-8);
+               1e-8);
   EXPECT_EQ(ViewDirectionVjp(centre, centre, v_dir), Vec3d::Zero());
 }
 
@@ -209,7 +209,7 @@ TEST(SphericalHarmonics, ColorVjpThroughThePositionMatchesFiniteDifferences) {
   const Vec3d v_dir =
       ShColorVjp(3, dir, in.f_dc.data(), in.sh_rest.data(), v_rgb, v_f_dc.data(), v_sh_rest.data());
   ExpectShNear(ViewDirectionVjp(position, centre, v_dir), testing::NumericGradient(loss, position),
-             1e-8);
+               1e-8);
 }
 
 TEST(SphericalHarmonics, ComputeViewColorsMatchesPerRowEvaluation) {

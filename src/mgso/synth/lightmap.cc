@@ -115,7 +115,8 @@ void Lightmap::Write(ByteWriter& out) const {
   for (const double v : {size_.x(), size_.y(), step_.x(), step_.y()}) out.Value(v);
   std::vector<float> values;
   values.reserve(values_.size() * 3);
-  for (const Eigen::Array3f& value : values_) values.insert(values.end(), {value[0], value[1], value[2]});
+  for (const Eigen::Array3f& value : values_)
+    values.insert(values.end(), {value[0], value[1], value[2]});
   out.Array(values.data(), values.size());
 }
 
@@ -130,8 +131,8 @@ bool Lightmap::Read(ByteReader& in, Lightmap* map) {
       !in.Value(&size_y) || !in.Value(&step_x) || !in.Value(&step_y) || !in.Array(&values)) {
     return false;
   }
-  const std::size_t nodes = static_cast<std::size_t>(std::max(m.nu_, 0)) *
-                            static_cast<std::size_t>(std::max(m.nv_, 0));
+  const std::size_t nodes =
+      static_cast<std::size_t>(std::max(m.nu_, 0)) * static_cast<std::size_t>(std::max(m.nv_, 0));
   if (m.nu_ < 0 || m.nv_ < 0 || values.size() != nodes * 3) return false;
   m.size_ = Vec2d(size_x, size_y);
   m.step_ = Vec2d(step_x, step_y);

@@ -11,7 +11,6 @@
 namespace mgso::synth {
 namespace {
 
-
 // The frame of a planar face: its centre, visible-side normal, tangents and extent.
 struct PlanarFrame {
   Vec3d centre;

@@ -32,8 +32,7 @@ std::uint64_t HashBytes(std::string_view bytes, std::uint64_t hash) {
   return hash;
 }
 
-RenderCache::RenderCache(const std::filesystem::path& root)
-    : dir_(root / kRenderCacheVersion) {
+RenderCache::RenderCache(const std::filesystem::path& root) : dir_(root / kRenderCacheVersion) {
   std::error_code error;
   std::filesystem::create_directories(dir_, error);
   if (error) throw InputError(dir_.string(), "cannot create the render cache: " + error.message());
@@ -54,7 +53,8 @@ std::optional<std::string> RenderCache::Load(std::string_view kind, std::uint64_
   const std::filesystem::path path = PathOf(kind, key);
   const std::uintmax_t size = std::filesystem::file_size(path, error);
   if (error) return std::nullopt;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
+                                                       &std::fclose);
   if (file == nullptr) return std::nullopt;
   std::string bytes(static_cast<std::size_t>(size), '\0');
   if (std::fread(bytes.data(), 1, bytes.size(), file.get()) != bytes.size()) return std::nullopt;

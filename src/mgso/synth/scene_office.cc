@@ -13,7 +13,6 @@
 namespace mgso::synth {
 namespace {
 
-
 // Office interior: x in [-3.5, 3.5], y in [-3, 3], z in [0, 2.7].
 constexpr double kWidth = 7.0;
 constexpr double kDepth = 6.0;

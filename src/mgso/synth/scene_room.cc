@@ -11,7 +11,6 @@
 namespace mgso::synth {
 namespace {
 
-
 // Room interior: x in [-3, 3], y in [-2.5, 2.5], z in [0, 2.8].
 constexpr double kWidth = 6.0;
 constexpr double kDepth = 5.0;

@@ -87,9 +87,8 @@ SequenceGenerator::SequenceGenerator(const SynthOptions& options,
   options_.Validate();
   pool_ = std::make_unique<ThreadPool>(options_.threads);
   const auto seed = static_cast<std::uint64_t>(options_.seed);
-  scene_ = std::make_unique<Scene>(
-      MakeScene(options_.scene, HashCombine(seed, kSceneStream), options_.quality, pool_.get(),
-                cache_.get()));
+  scene_ = std::make_unique<Scene>(MakeScene(options_.scene, HashCombine(seed, kSceneStream),
+                                             options_.quality, pool_.get(), cache_.get()));
   trajectory_ = MakeLoopTrajectory(*scene_, options_.trajectory, options_.duration_s(),
                                    HashCombine(seed, kTrajectoryStream));
   renderer_ = std::make_unique<Renderer>(*scene_, camera_, options_.render, options_.threads);
