@@ -43,15 +43,7 @@ TEST(RenderCache, HashBytesSeparatesInputs) {
   EXPECT_NE(HashBytes("abc"), HashBytes("abc", 1));
 }
 
-SynthOptions SmallSequence() {
-  SynthOptions options;
-  options.frames = 10;
-  options.width = 64;
-  options.height = 48;
-  options.quality = testing::FastQuality();
-  options.threads = 2;
-  return options;
-}
+SynthOptions SmallSequence() { return testing::SmallSequence(10, 64, 48); }
 
 void ExpectSameFrame(const SynthFrame& a, const SynthFrame& b) {
   ASSERT_EQ(a.rgb.num_values(), b.rgb.num_values());

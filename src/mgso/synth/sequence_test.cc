@@ -10,15 +10,7 @@
 namespace mgso::synth {
 namespace {
 
-SynthOptions SmallOptions() {
-  SynthOptions options;
-  options.frames = 30;
-  options.width = 96;
-  options.height = 72;
-  options.quality = testing::FastQuality();
-  options.threads = 2;
-  return options;
-}
+SynthOptions SmallOptions() { return testing::SmallSequence(); }
 
 double MeanAbsDifference(const ImageRgb8& a, const ImageRgb8& b) {
   double sum = 0.0;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "mgso/synth/scene_library.h"
+#include "mgso/synth/synth_options.h"
 
 namespace mgso::synth::testing {
 
@@ -17,6 +18,17 @@ inline SceneOptions FastQuality() {
   options.lighting.lightmap_spacing_m = 0.1;
   options.lighting.ao_rays = 8;
   options.lighting.light_samples = 4;
+  return options;
+}
+
+// A short, small sequence at FastQuality() on two threads (fast enough for unit tests).
+inline SynthOptions SmallSequence(int frames = 30, int width = 96, int height = 72) {
+  SynthOptions options;
+  options.frames = frames;
+  options.width = width;
+  options.height = height;
+  options.quality = FastQuality();
+  options.threads = 2;
   return options;
 }
 
