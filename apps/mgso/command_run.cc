@@ -2,7 +2,8 @@
 //                  [--set key=value]... [--realtime|--no-realtime] [--fps F]
 //                  [--final-iterations N] [--deterministic]
 // The whole MGSO system: tracking and online Gaussian mapping. Writes trajectory.txt,
-// keyframes.txt, map.ply, points.ply, metrics.json, config.yaml and renders/ to DIR.
+// keyframes.txt, tracking_latency.txt, map.ply, points.ply, metrics.json, config.yaml and
+// renders/ to DIR.
 // Ctrl-C stops the run and still writes every output for what was processed.
 
 #include <atomic>
@@ -31,6 +32,17 @@
 
 namespace mgso::app {
 namespace {
+
+// One line per frame handed to the tracker: its id, timestamp, tracking latency and
+// whether it was released on demand (the clock held for an initialization).
+std::string FormatLatencies(const std::vector<system::FrameLatency>& latencies) {
+  std::string text = "# frame_id timestamp latency_ms on_demand\n";
+  for (const system::FrameLatency& f : latencies) {
+    text += fmt::format("{} {:.6f} {:.3f} {}\n", f.frame_id, f.timestamp, f.ms, f.on_demand ? 1 : 0);
+  }
+  return text;
+}
+
 
 // The one piece of process-wide state: set by SIGINT, read by the run (signal handlers can
 // reach nothing else).
@@ -154,6 +166,7 @@ int RunRunCommand(const RunArgs& args) {
                           system::FormatSegmentedTrajectory(result.trajectory));
   io::WriteTextFileAtomic(out / "keyframes.txt",
                           system::FormatSegmentedTrajectory(result.keyframes));
+  io::WriteTextFileAtomic(out / "tracking_latency.txt", FormatLatencies(result.frame_latencies));
   io::WritePointCloudPly(out / "points.ply", result.points);
   splat::WriteSplatPly(out / "map.ply", result.map);
   const std::uintmax_t map_bytes = std::filesystem::file_size(out / "map.ply");
@@ -170,6 +183,9 @@ int RunRunCommand(const RunArgs& args) {
   metrics["dropped_frames"] = result.dropped_frames;
   metrics["unreadable_frames"] = result.unreadable_frames;
   metrics["initializer_skipped_frames"] = result.initializer_skipped_frames;
+  metrics["playback"] = {{"preloaded_frames", result.preloaded_frames},
+                         {"preload_s", result.preload_s},
+                         {"clock_held_s", result.clock_held_s}};
   metrics["keyframes"] = result.odometry_stats.keyframes;
   metrics["segments"] = result.odometry_stats.segments;
   metrics["lost"] = result.odometry_stats.lost;

@@ -36,8 +36,11 @@ struct OdometryOptions {
   // Threaded (MGSO): while a keyframe asked for has not come back from the back end, the
   // tracker tracks against the older reference; once the keyframe rule's flow score against
   // it exceeds this, the tracker waits for the new reference instead of tracking ever
-  // farther from the old one (a tracking loss costs a whole new segment). 0: never waits.
-  double wait_for_keyframe_flow_score = 3.0;
+  // farther from the old one (a tracking loss costs a whole new segment). 0: never waits,
+  // the default, as DSO's tracker, which only waits for a segment's first reference: on the
+  // 2-core Xeon at 2 GHz, 3.0 made the tracker wait 4 times per default sequence (~120 ms
+  // each, p95 latency 111-123 ms against 17-22 ms at 0, same ATE and segments).
+  double wait_for_keyframe_flow_score = 0.0;
 
   PixelSelectorOptions selection;
   CoarseTrackerOptions tracker;

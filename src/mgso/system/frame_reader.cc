@@ -7,8 +7,16 @@
 #include <spdlog/spdlog.h>
 
 #include "mgso/util/error.h"
+#include "mgso/util/timer.h"
 
 namespace mgso::system {
+namespace {
+
+SteadyClock::duration Seconds(double s) {
+  return std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(s));
+}
+
+}  // namespace
 
 FrameReader::FrameReader(io::Dataset& dataset, const SystemConfig& config, ReaderSettings settings,
                          ReaderCounts& counts)
@@ -18,42 +26,114 @@ FrameReader::FrameReader(io::Dataset& dataset, const SystemConfig& config, Reade
       preparer_(dataset.info()),
       counts_(counts) {}
 
-void FrameReader::Run(const Deliver& deliver) {
+FrameReader::Range FrameReader::FrameRange() const {
   const int size = dataset_.size().value_or(-1);
-  const int end = config_.last_frame < 0 ? size : std::min(size, config_.last_frame);
-  const double fps = settings_.fps > 0.0 ? settings_.fps : dataset_.info().fps;
-  std::optional<double> first_timestamp;
-  int released_count = 0;
-  const SteadyClock::time_point start = SteadyClock::now();
-  for (int i = config_.first_frame; end < 0 || i < end; i += config_.frame_step) {
+  return {config_.first_frame, config_.last_frame < 0 ? size : std::min(size, config_.last_frame)};
+}
+
+std::vector<io::Frame> FrameReader::Preload(Range range) {
+  const Camera& input = preparer_.undistorter().input();
+  const std::size_t count =
+      range.end > range.begin
+          ? static_cast<std::size_t>((range.end - range.begin + config_.frame_step - 1) /
+                                     config_.frame_step)
+          : 0;
+  const std::size_t bytes = count * static_cast<std::size_t>(input.width) * input.height * 3;
+  if (bytes > settings_.max_preload_bytes) {
+    spdlog::warn(
+        "not preloading: {} frames need {:.1f} MiB decoded, more than run.preload_max_mb ({})",
+        count, static_cast<double>(bytes) / (1 << 20), settings_.max_preload_bytes >> 20);
+    return {};
+  }
+  Stopwatch watch;
+  std::vector<io::Frame> frames;
+  frames.reserve(count);
+  for (int i = range.begin; i < range.end; i += config_.frame_step) {
     if (settings_.stop != nullptr && settings_.stop->load(std::memory_order_relaxed)) break;
-    io::Frame frame;
     try {
-      frame = dataset_.ReadFrame(i);
+      frames.push_back(dataset_.ReadFrame(i));
     } catch (const InputError& e) {
-      if (end < 0) break;  // the end of a stream
       spdlog::warn("skipping frame {}: {}", i, e.what());
       ++counts_.unreadable;
-      continue;
     }
+  }
+  preloaded_ = static_cast<int>(frames.size());
+  preload_s_ = watch.ElapsedSeconds();
+  spdlog::info("preloaded {} frames in {:.1f} s", preloaded_, preload_s_);
+  return frames;
+}
+
+void FrameReader::Run(const Deliver& deliver) {
+  const Range range = FrameRange();
+  const double fps = settings_.fps > 0.0 ? settings_.fps : dataset_.info().fps;
+  std::vector<io::Frame> preloaded;
+  if (settings_.realtime && settings_.preload && range.end >= 0) preloaded = Preload(range);
+  const bool from_memory = preloaded_ > 0;
+  // Only a recorded sequence can wait for the consumer; a live stream goes on.
+  const std::atomic<bool>* hold_clock = range.end >= 0 ? settings_.hold_clock : nullptr;
+  std::size_t next_preloaded = 0;
+  int next_index = range.begin;
+  // The next frame in order; nullopt at the end (of the range, the preloaded frames, or a
+  // stream). Unreadable frames are counted and skipped.
+  auto next_frame = [&]() -> std::optional<io::Frame> {
+    if (from_memory) {
+      if (next_preloaded == preloaded.size()) return std::nullopt;
+      return std::move(preloaded[next_preloaded++]);
+    }
+    for (; range.end < 0 || next_index < range.end; next_index += config_.frame_step) {
+      try {
+        io::Frame frame = dataset_.ReadFrame(next_index);
+        next_index += config_.frame_step;
+        return frame;
+      } catch (const InputError& e) {
+        if (range.end < 0) return std::nullopt;  // the end of a stream
+        spdlog::warn("skipping frame {}: {}", next_index, e.what());
+        ++counts_.unreadable;
+      }
+    }
+    return std::nullopt;
+  };
+
+  std::optional<double> first_timestamp;
+  int released_count = 0;
+  SteadyClock::time_point start = SteadyClock::now();
+  std::optional<SteadyClock::time_point> held_since;
+  for (;;) {
+    if (settings_.stop != nullptr && settings_.stop->load(std::memory_order_relaxed)) break;
+    std::optional<io::Frame> frame = next_frame();
+    if (!frame) break;
     ++counts_.read;
-    FramePtr prepared = std::make_shared<odometry::PreparedFrame>(preparer_.Prepare(frame));
+    FramePtr prepared = std::make_shared<odometry::PreparedFrame>(preparer_.Prepare(*frame));
     // Latency counts from the moment a camera would have delivered the frame (its due time
     // in real time, so that a late read or preparation counts too), else from now.
-    SteadyClock::time_point released = SteadyClock::now();
+    TimedFrame timed{std::move(prepared), SteadyClock::now()};
     if (settings_.realtime) {
       // Due at the frame's offset in the sequence: its timestamps, or the count of frames
       // at a forced --fps.
-      if (!first_timestamp) first_timestamp = frame.timestamp;
+      if (!first_timestamp) first_timestamp = frame->timestamp;
       const double offset_s =
-          settings_.fps > 0.0 ? released_count / fps : frame.timestamp - *first_timestamp;
+          settings_.fps > 0.0 ? released_count / fps : frame->timestamp - *first_timestamp;
       ++released_count;
-      const SteadyClock::time_point due = start + std::chrono::duration_cast<SteadyClock::duration>(
-                                                      std::chrono::duration<double>(offset_s));
-      std::this_thread::sleep_until(due);
-      released = due;
+      const SteadyClock::time_point now = SteadyClock::now();
+      if (hold_clock != nullptr && hold_clock->load(std::memory_order_acquire)) {
+        if (!held_since) held_since = now;
+        timed.on_demand = true;
+      } else {
+        if (held_since) {
+          // The clock restarts with this frame due now (DSO: start time and offset reset).
+          held_s_ += std::chrono::duration<double>(now - *held_since).count();
+          held_since.reset();
+          start = now - Seconds(offset_s);
+        }
+        const SteadyClock::time_point due = start + Seconds(offset_s);
+        std::this_thread::sleep_until(due);
+        timed.released = due;
+      }
     }
-    if (!deliver({std::move(prepared), released})) break;
+    if (!deliver(std::move(timed))) break;
+  }
+  if (held_since) {
+    held_s_ += std::chrono::duration<double>(SteadyClock::now() - *held_since).count();
   }
 }
 

@@ -22,11 +22,13 @@ void RunInline(SlamParts& parts, ProgressReporter* progress) {
   parts.reader.Run([&](TimedFrame timed) {
     if (parts.Stopped()) return false;
     Stopwatch busy;
+    const int frame_id = timed.frame->id;
+    const double timestamp = timed.frame->timestamp;
     parts.odometry.AddFrame(std::move(timed.frame), &out);
     handle_events();
     const double ms = busy.ElapsedMs();
     result.tracking_s += 1e-3 * ms;
-    parts.latencies_ms.push_back(ms);
+    parts.latencies.push_back({frame_id, timestamp, ms, false});
     ++result.frames_tracked_in;
     for (int k = 0; k < parts.config.run.iterations_per_frame; ++k) parts.mapper.TrainStep();
     mapper_progress.Publish(parts.mapper);

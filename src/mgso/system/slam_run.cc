@@ -19,14 +19,27 @@ odometry::PhotometricMode ModeOf(const SlamConfig& config, const FrameReader& re
                                           reader.preparer().photometrically_calibrated());
 }
 
+ReaderSettings ReaderSettingsFor(const RunSettings& run, const SlamRunOptions& options,
+                                 const std::atomic<bool>& initializing) {
+  ReaderSettings settings;
+  settings.realtime = options.realtime;
+  settings.fps = options.fps;
+  settings.stop = options.stop;
+  // Playback of a recorded sequence only: the inline runner never runs in real time.
+  settings.preload = run.preload;
+  settings.max_preload_bytes = static_cast<std::size_t>(run.preload_max_mb) << 20;
+  settings.hold_clock = run.hold_clock_while_initializing ? &initializing : nullptr;
+  return settings;
+}
+
 }  // namespace
 
 SlamParts::SlamParts(io::Dataset& dataset, const SlamConfig& slam_config,
                      const SlamRunOptions& run_options, bool threaded)
     : config(slam_config),
       options(run_options),
-      reader(dataset, slam_config.system,
-             ReaderSettings{run_options.realtime, run_options.fps, run_options.stop}, counts),
+      reader(dataset, slam_config.system, ReaderSettingsFor(slam_config.run, run_options, initializing),
+             counts),
       odometry(slam_config.system.odometry, ModeOf(slam_config, reader), threaded,
                std::make_unique<densify::KeyframeDensifier>(slam_config.system.points,
                                                             slam_config.system.odometry),
@@ -101,6 +114,7 @@ void RunSettings::Validate() const {
   Require(mapper_priority == "idle" || mapper_priority == "nice19" || mapper_priority == "nice10" ||
               mapper_priority == "normal",
           "run.mapper_priority", "must be idle, nice19, nice10 or normal");
+  Require(preload_max_mb >= 0, "run.preload_max_mb", "must be non-negative");
   Require(iterations_per_frame >= 0, "run.iterations_per_frame", "must be non-negative");
   Require(eval_every >= 1, "run.eval_every", "must be at least 1");
   Require(renders >= 0, "run.renders", "must be non-negative");
@@ -152,9 +166,15 @@ SlamRunResult RunSlam(io::Dataset& dataset, const SlamConfig& config, const Slam
   result.frames_read = parts.counts.read.load();
   result.dropped_frames = parts.counts.dropped.load();
   result.unreadable_frames = parts.counts.unreadable.load();
+  result.preloaded_frames = parts.reader.preloaded();
+  result.preload_s = parts.reader.preload_s();
+  result.clock_held_s = parts.reader.held_s();
   result.tracking_fps =
       result.tracking_s > 0.0 ? result.frames_tracked_in / result.tracking_s : 0.0;
-  result.latency = SummarizeLatencies(std::move(parts.latencies_ms));
+  std::vector<double> latencies_ms;
+  for (const FrameLatency& f : parts.latencies) latencies_ms.push_back(f.ms);
+  result.latency = SummarizeLatencies(std::move(latencies_ms));
+  result.frame_latencies = std::move(parts.latencies);
   result.wall_s = wall.ElapsedSeconds();
   return std::move(result);
 }

@@ -63,6 +63,14 @@ struct RunSettings {
   // passes over older ones (counted in initializer_skipped_frames); false: every frame in
   // order (a slow initializer then fills the frame queue).
   bool initializer_takes_newest = false;
+  // Real-time playback of a recorded sequence, as DSO's: decode every frame before the
+  // clock starts (skipped, with a warning, when the decoded frames exceed preload_max_mb),
+  // and hold the clock while a segment initializes (frames are then released one at a time
+  // as the tracker takes them; the clock restarts at the first frame after). Live streams
+  // get neither. frame_reader.h.
+  bool preload = true;
+  int preload_max_mb = 4096;
+  bool hold_clock_while_initializing = true;
   // Deterministic mode only: training iterations after each frame.
   int iterations_per_frame = 3;
   // Evaluation against the input frames: every eval_every-th frame (the paper: 5), and how
@@ -79,6 +87,9 @@ struct RunSettings {
     v("event_queue", event_queue);
     v("mapper_priority", mapper_priority);
     v("initializer_takes_newest", initializer_takes_newest);
+    v("preload", preload);
+    v("preload_max_mb", preload_max_mb);
+    v("hold_clock_while_initializing", hold_clock_while_initializing);
     v("iterations_per_frame", iterations_per_frame);
     v("eval_every", eval_every);
     v("renders", renders);
@@ -123,6 +134,16 @@ struct LatencySummary {
 };
 LatencySummary SummarizeLatencies(std::vector<double> latencies_ms);
 
+// One frame's tracking latency (tracking_latency.txt).
+struct FrameLatency {
+  int frame_id = 0;
+  double timestamp = 0.0;
+  double ms = 0.0;
+  // Released on demand while the clock was held for an initialization (frame_reader.h):
+  // its latency is its own tracking time.
+  bool on_demand = false;
+};
+
 // CPU time each thread used (CLOCK_THREAD_CPUTIME_ID), seconds; 0 for threads the runner
 // did not have.
 struct ThreadCpu {
@@ -155,12 +176,16 @@ struct SlamRunResult {
   int mapping_iterations = 0;
   int final_iterations = 0;      // of them, after the last frame
   double mapper_paused_s = 0.0;  // the mapper waited while the system shed load
+  int preloaded_frames = 0;      // decoded before the clock started (run.preload)
+  double preload_s = 0.0;        // wall time of the preload
+  double clock_held_s = 0.0;     // the real-time clock stood while segments initialized
   double wall_s = 0.0;
   double tracking_s = 0.0;    // tracking thread busy time
   double stream_s = 0.0;      // from the first frame's release to the last frame tracked
   bool interrupted = false;   // stopped by SlamRunOptions::stop
   double tracking_fps = 0.0;  // frames tracked per second of tracking-thread time
-  LatencySummary latency;
+  LatencySummary latency;  // every frame handed to the tracker
+  std::vector<FrameLatency> frame_latencies;
   ThreadCpu cpu;
   LoadSheddingStats shedding;
   odometry::BackEndStats back_end;

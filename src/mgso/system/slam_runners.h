@@ -23,11 +23,14 @@ struct SlamParts {
   const SlamConfig& config;
   const SlamRunOptions& options;
   ReaderCounts counts;
+  // True while the odometry initializes a segment (set by the tracking thread after each
+  // frame; the reader holds the real-time clock meanwhile, run.hold_clock_while_initializing).
+  std::atomic<bool> initializing{true};
   FrameReader reader;
   odometry::Odometry odometry;
   mapping::Mapper mapper;
   SlamRunResult result;
-  std::vector<double> latencies_ms;  // per frame handed to the tracker
+  std::vector<FrameLatency> latencies;  // per frame handed to the tracker
 };
 
 // What the mapping thread publishes for the tracker's progress line (the mapper itself

@@ -130,6 +130,12 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
     try {
       parts.reader.Run([&](TimedFrame frame) {
         if (!parts.options.realtime) return frames.Push(std::move(frame));
+        if (frame.on_demand) {
+          // The clock is held: the frame is due once the tracker has taken the last one.
+          while (frames.size() > 0 && !frames.closed()) std::this_thread::sleep_for(1ms);
+          frame.released = SteadyClock::now();
+          return frames.Push(std::move(frame));
+        }
         if (!frames.TryPush(std::move(frame))) ++parts.counts.dropped;
         return !frames.closed();
       });
@@ -184,11 +190,16 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
     shed_level.store(level, std::memory_order_relaxed);
     parts.odometry.SetBackEndBudget(BackEndBudgetAt(level));
     Stopwatch busy;
+    const int frame_id = timed->frame->id;
+    const double timestamp = timed->frame->timestamp;
     parts.odometry.AddFrame(std::move(timed->frame), &out);
+    parts.initializing.store(parts.odometry.initializing(), std::memory_order_release);
     post_events();
     result.tracking_s += busy.ElapsedSeconds();
-    parts.latencies_ms.push_back(
-        std::chrono::duration<double, std::milli>(SteadyClock::now() - timed->released).count());
+    parts.latencies.push_back(
+        {frame_id, timestamp,
+         std::chrono::duration<double, std::milli>(SteadyClock::now() - timed->released).count(),
+         timed->on_demand});
     ++result.frames_tracked_in;
     if (progress != nullptr) {
       const double rate =
