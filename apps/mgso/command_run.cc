@@ -210,6 +210,7 @@ int RunRunCommand(const RunArgs& args) {
   metrics["thread_cpu_s"] = {{"reader", result.cpu.reader_s},
                              {"tracking", result.cpu.tracking_s},
                              {"back_end", result.cpu.back_end_s},
+                             {"densify", result.back_end.points_cpu_s},
                              {"mapping", result.cpu.mapping_s},
                              {"final_iterations_wall", result.cpu.final_s}};
   metrics["load_shedding"] = {
@@ -221,6 +222,8 @@ int RunRunCommand(const RunArgs& args) {
        {{"demoted_keyframes", result.back_end.demoted_keyframes},
         {"skipped_traces", result.back_end.skipped_traces},
         {"throttled_frames", result.back_end.throttled_frames},
+        {"skipped_point_traces", result.back_end.skipped_point_traces},
+        {"throttled_point_events", result.back_end.throttled_point_events},
         {"reduced_budget_frames", result.back_end.reduced_budget_frames},
         {"stale_reference_waits", result.back_end.stale_reference_waits},
         {"stale_reference_wait_s", result.back_end.stale_reference_wait_s}}}};

@@ -12,7 +12,7 @@ namespace {
 using odometry::ActivationTarget;
 using odometry::HostToTarget;
 using odometry::ImmaturePoint;
-using odometry::Keyframe;
+using odometry::KeyframeView;
 using odometry::TraceStatus;
 
 std::uint64_t PixelKey(int x, int y) {
@@ -24,25 +24,25 @@ std::uint64_t PixelKey(float u, float v) {
   return PixelKey(static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v)));
 }
 
-HostToTarget PairOf(const Keyframe& host, const SE3d& target_from_world, double target_exposure,
+HostToTarget PairOf(const KeyframeView& host, const SE3d& target_from_world, double target_exposure,
                     const odometry::AffineBrightness& target_brightness) {
   return HostToTarget::Make(target_from_world * host.world_from_cam(),
                             host.frame->pyramid.cameras[0],
                             odometry::RelativeBrightness(host.exposure(), target_exposure,
-                                                         host.brightness(), target_brightness));
+                                                         host.brightness, target_brightness));
 }
 
 // The window's other keyframes as fit targets of window[slot].
-std::vector<ActivationTarget> TargetsOf(std::span<Keyframe* const> window, int slot) {
-  const Keyframe& host = *window[slot];
+std::vector<ActivationTarget> TargetsOf(std::span<const KeyframeView> window, int slot) {
+  const KeyframeView& host = window[slot];
   std::vector<ActivationTarget> targets;
   for (int t = 0; t < static_cast<int>(window.size()); ++t) {
     if (t == slot) continue;
-    const Keyframe& target = *window[t];
+    const KeyframeView& target = window[t];
     ActivationTarget a;
     a.frame = &target.frame->pyramid;
     a.host_to_target =
-        PairOf(host, target.cam_from_world(), target.exposure(), target.brightness());
+        PairOf(host, target.cam_from_world, target.exposure(), target.brightness);
     targets.push_back(a);
   }
   return targets;
@@ -67,11 +67,10 @@ ExtraPointTracker::ExtraPointTracker(const ExtraPointOptions& options,
   options_.Validate();
 }
 
-void ExtraPointTracker::Select(const Keyframe& keyframe, std::span<const ImmaturePoint> exclude) {
+void ExtraPointTracker::Select(const KeyframeView& keyframe, std::span<const Vec2f> taken_pixels) {
   std::unordered_set<std::uint64_t> taken;
-  taken.reserve(exclude.size() + keyframe.points.size());
-  for (const ImmaturePoint& p : exclude) taken.insert(PixelKey(p.u(), p.v()));
-  for (const odometry::ActivePoint& p : keyframe.points) taken.insert(PixelKey(p.u, p.v));
+  taken.reserve(taken_pixels.size());
+  for (const Vec2f& p : taken_pixels) taken.insert(PixelKey(p.x(), p.y()));
 
   const odometry::FramePyramid& pyramid = keyframe.frame->pyramid;
   const int target =
@@ -86,15 +85,15 @@ void ExtraPointTracker::Select(const Keyframe& keyframe, std::span<const Immatur
   stats_.selected += static_cast<std::int64_t>(candidates.size());
 }
 
-void ExtraPointTracker::Trace(std::span<Keyframe* const> window,
+void ExtraPointTracker::Trace(std::span<const KeyframeView> window,
                               const odometry::PreparedFrame& frame, const SE3d& cam_from_world,
                               const odometry::AffineBrightness& brightness) {
   const int n = static_cast<int>(window.size());
   const int first = options_.trace_keyframes > 0 ? std::max(0, n - options_.trace_keyframes) : 0;
-  for (const Keyframe* host : window.subspan(static_cast<std::size_t>(first))) {
-    auto it = hosts_.find(host->id);
+  for (const KeyframeView& host : window.subspan(static_cast<std::size_t>(first))) {
+    auto it = hosts_.find(host.id);
     if (it == hosts_.end()) continue;
-    const HostToTarget pair = PairOf(*host, cam_from_world, frame.exposure, brightness);
+    const HostToTarget pair = PairOf(host, cam_from_world, frame.exposure, brightness);
     std::vector<Candidate>& candidates = it->second;
     for (Candidate& c : candidates) {
       // Out of bounds is final; a fitted point keeps its fit without further traces (its
@@ -115,8 +114,8 @@ void ExtraPointTracker::Trace(std::span<Keyframe* const> window,
 }
 
 template <class Wanted>
-void ExtraPointTracker::FitHost(std::span<Keyframe* const> window, int slot, Wanted wanted) {
-  auto it = hosts_.find(window[slot]->id);
+void ExtraPointTracker::FitHost(std::span<const KeyframeView> window, int slot, Wanted wanted) {
+  auto it = hosts_.find(window[slot].id);
   // Fewer targets than the inliers a fit needs: wait for the window to grow (a segment's
   // first keyframes), rather than reject every candidate.
   if (it == hosts_.end() || static_cast<int>(window.size()) - 1 < options_.min_inliers) return;
@@ -144,7 +143,7 @@ void ExtraPointTracker::FitHost(std::span<Keyframe* const> window, int slot, Wan
   std::erase_if(candidates, [](const Candidate& c) { return c.drop; });
 }
 
-void ExtraPointTracker::FitConverged(std::span<Keyframe* const> window) {
+void ExtraPointTracker::FitConverged(std::span<const KeyframeView> window) {
   const auto converged = [&](const Candidate& c) {
     return !c.fitted &&
            odometry::CanActivate(c.point, options_.max_pixel_interval, options_.min_quality);
@@ -152,12 +151,12 @@ void ExtraPointTracker::FitConverged(std::span<Keyframe* const> window) {
   for (int s = 0; s < static_cast<int>(window.size()); ++s) FitHost(window, s, converged);
 }
 
-void ExtraPointTracker::Finalize(std::span<Keyframe* const> window, int slot) {
+void ExtraPointTracker::Finalize(std::span<const KeyframeView> window, int slot) {
   FitHost(window, slot, [&](const Candidate& c) {
     return c.fitted ||
            odometry::CanActivate(c.point, options_.max_pixel_interval, options_.min_quality);
   });
-  auto it = hosts_.find(window[slot]->id);
+  auto it = hosts_.find(window[slot].id);
   if (it == hosts_.end()) return;
   for (const Candidate& c : it->second) stats_.finalized += c.fitted ? 1 : 0;
 }

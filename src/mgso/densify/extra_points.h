@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "mgso/odometry/immature_point.h"
+#include "mgso/odometry/keyframe_point_extension.h"
 #include "mgso/odometry/odometry_options.h"
 #include "mgso/odometry/pixel_selector.h"
 #include "mgso/odometry/window.h"
@@ -86,16 +87,16 @@ class ExtraPointTracker {
  public:
   ExtraPointTracker(const ExtraPointOptions& options, const odometry::OdometryOptions& odometry);
 
-  // New candidates in `keyframe` (the newest of the window), leaving out the pixels of
-  // `exclude` and of the keyframe's own points.
-  void Select(const odometry::Keyframe& keyframe, std::span<const odometry::ImmaturePoint> exclude);
+  // New candidates in `keyframe` (the newest of the window), leaving out the pixels in
+  // `taken` (those the odometry uses: its candidates and the keyframe's own points).
+  void Select(const odometry::KeyframeView& keyframe, std::span<const Vec2f> taken);
   // Traces every host's candidates on a tracked frame.
-  void Trace(std::span<odometry::Keyframe* const> window, const odometry::PreparedFrame& frame,
+  void Trace(std::span<const odometry::KeyframeView> window, const odometry::PreparedFrame& frame,
              const SE3d& cam_from_world, const odometry::AffineBrightness& brightness);
   // Fits the converged, not yet fitted candidates of every host against the window.
-  void FitConverged(std::span<odometry::Keyframe* const> window);
+  void FitConverged(std::span<const odometry::KeyframeView> window);
   // window[slot] leaves: fits all its fitted or converged candidates again (final poses).
-  void Finalize(std::span<odometry::Keyframe* const> window, int slot);
+  void Finalize(std::span<const odometry::KeyframeView> window, int slot);
   void Forget(int keyframe_id) { hosts_.erase(keyframe_id); }
 
   // The fitted points of a keyframe (empty for an unknown id).
@@ -113,7 +114,7 @@ class ExtraPointTracker {
   // Fits candidates[i] for which `wanted` holds against the window except the host; a
   // failed fit drops the candidate unless it only lacked information (kWeak) and had a fit.
   template <class Wanted>
-  void FitHost(std::span<odometry::Keyframe* const> window, int slot, Wanted wanted);
+  void FitHost(std::span<const odometry::KeyframeView> window, int slot, Wanted wanted);
 
   ExtraPointOptions options_;
   odometry::OdometryOptions odometry_;

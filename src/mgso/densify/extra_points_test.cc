@@ -16,7 +16,7 @@
 namespace mgso::densify {
 namespace {
 
-using odometry::Keyframe;
+using odometry::KeyframeView;
 using odometry::KeyframePoint;
 
 using odometry::testing::SyntheticScene;
@@ -40,13 +40,8 @@ class ExtraPointsTest : public ::testing::Test {
     views_.clear();
   }
 
-  static std::unique_ptr<Keyframe> MakeKeyframe(int id, int frame) {
-    auto kf = std::make_unique<Keyframe>();
-    kf->id = id;
-    kf->frame_id = frame;
-    kf->frame = views_[frame].frame;
-    kf->cam_from_world_fej = views_[frame].world_from_cam.Inverse();
-    return kf;
+  static KeyframeView MakeKeyframe(int id, int frame) {
+    return {id, frame, views_[frame].frame, views_[frame].world_from_cam.Inverse(), {}};
   }
 
   // Relative depth error of a point against the rendered depth; < 0 when not measurable.
@@ -69,11 +64,9 @@ TEST_F(ExtraPointsTest, TracedAndFittedDepthsMatchGroundTruth) {
   odometry::OdometryOptions odometry;
   odometry.immature_density = 500;
   ExtraPointTracker tracker(ExtraPointOptions{}, odometry);
-  std::vector<std::unique_ptr<Keyframe>> keyframes;
-  std::vector<Keyframe*> window;
-  keyframes.push_back(MakeKeyframe(0, 0));
-  window.push_back(keyframes.back().get());
-  tracker.Select(*window[0], {});
+  std::vector<KeyframeView> window;
+  window.push_back(MakeKeyframe(0, 0));
+  tracker.Select(window[0], {});
   const int selected = tracker.num_candidates(0);
   // 4 × 500 pixels asked for (the selector lands within ±10 %), nothing excluded.
   EXPECT_GT(selected, 1500);
@@ -83,10 +76,9 @@ TEST_F(ExtraPointsTest, TracedAndFittedDepthsMatchGroundTruth) {
     const SyntheticView& view = views_[frame];
     tracker.Trace(window, *view.frame, view.world_from_cam.Inverse(), {});
     if (frame % 6 == 0) {
-      keyframes.push_back(MakeKeyframe(static_cast<int>(keyframes.size()), frame));
-      window.push_back(keyframes.back().get());
+      window.push_back(MakeKeyframe(static_cast<int>(window.size()), frame));
       tracker.FitConverged(window);
-      tracker.Select(*window.back(), {});
+      tracker.Select(window.back(), {});
     }
   }
   tracker.Finalize(window, 0);
@@ -122,15 +114,14 @@ TEST_F(ExtraPointsTest, LeavesOutTheTrackingCandidates) {
   const auto kf = MakeKeyframe(0, 0);
   // The odometry's own candidates, as its selector makes them.
   odometry::PixelSelector tracking_selector(odometry.selection);
-  std::vector<odometry::ImmaturePoint> tracking;
-  for (const auto& pixel :
-       tracking_selector.Select(kf->frame->pyramid, odometry.immature_density)) {
-    tracking.emplace_back(kf->frame->pyramid, pixel);
+  std::vector<Vec2f> tracking;
+  for (const auto& pixel : tracking_selector.Select(kf.frame->pyramid, odometry.immature_density)) {
+    tracking.emplace_back(static_cast<float>(pixel.x), static_cast<float>(pixel.y));
   }
   ExtraPointTracker with(ExtraPointOptions{}, odometry);
-  with.Select(*kf, tracking);
+  with.Select(kf, tracking);
   ExtraPointTracker without(ExtraPointOptions{}, odometry);
-  without.Select(*kf, {});
+  without.Select(kf, {});
   // The denser selection holds most tracking pixels; all of them are left out.
   EXPECT_LT(with.num_candidates(0), without.num_candidates(0));
   EXPECT_GT(without.num_candidates(0) - with.num_candidates(0),
@@ -144,7 +135,7 @@ TEST_F(ExtraPointsTest, InterpolationIsReusedUntilTheVerticesChange) {
   const auto kf = MakeKeyframe(0, 0);
   std::vector<KeyframePoint> tracked;
   odometry::PixelSelector selector;
-  for (const auto& p : selector.Select(kf->frame->pyramid, 800)) {
+  for (const auto& p : selector.Select(kf.frame->pyramid, 800)) {
     const float z = views_[0].depth(p.x, p.y);
     if (!(z > 0.05f) || OnDepthEdge(views_[0].depth, p.x, p.y)) continue;
     KeyframePoint point;
@@ -158,7 +149,7 @@ TEST_F(ExtraPointsTest, InterpolationIsReusedUntilTheVerticesChange) {
   KeyframeDensifier densifier(options, odometry::OdometryOptions{});
   auto interpolated = [&](const std::vector<KeyframePoint>& input, bool final) {
     std::vector<KeyframePoint> points = input;
-    densifier.AddPoints(*kf, final, &points);
+    densifier.AddPoints(kf, final, &points);
     std::vector<float> idepths;
     for (const KeyframePoint& p : points) {
       if (p.source == KeyframePoint::Source::kInterpolated) idepths.push_back(p.idepth);
@@ -212,7 +203,7 @@ TEST_F(ExtraPointsTest, ModesAddSourcesAndKeepFractionIsStable) {
   const auto kf = MakeKeyframe(0, 0);
   std::vector<KeyframePoint> tracked;
   odometry::PixelSelector selector;
-  for (const auto& p : selector.Select(kf->frame->pyramid, 800)) {
+  for (const auto& p : selector.Select(kf.frame->pyramid, 800)) {
     const float z = views_[0].depth(p.x, p.y);
     if (!(z > 0.05f) || OnDepthEdge(views_[0].depth, p.x, p.y)) continue;
     KeyframePoint point;
@@ -221,7 +212,7 @@ TEST_F(ExtraPointsTest, ModesAddSourcesAndKeepFractionIsStable) {
     point.idepth = 1.0f / z;
     tracked.push_back(point);
   }
-  std::vector<Keyframe*> window = {kf.get()};
+  const std::vector<KeyframeView> window = {kf};
   auto points_in = [&](const std::string& mode, double keep) {
     PointCloudOptions options;
     options.mode = mode;
@@ -230,7 +221,7 @@ TEST_F(ExtraPointsTest, ModesAddSourcesAndKeepFractionIsStable) {
     KeyframeDensifier densifier(options, odometry::OdometryOptions{});
     densifier.OnKeyframe(window, {});
     std::vector<KeyframePoint> points = tracked;
-    densifier.AddPoints(*kf, /*final=*/true, &points);
+    densifier.AddPoints(kf, /*final=*/true, &points);
     return points;
   };
   auto count = [](const std::vector<KeyframePoint>& points, KeyframePoint::Source source) {

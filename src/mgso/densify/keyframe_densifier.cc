@@ -62,33 +62,34 @@ KeyframeDensifier::KeyframeDensifier(const PointCloudOptions& options,
   options_.Validate();
 }
 
-void KeyframeDensifier::OnFrame(std::span<odometry::Keyframe* const> window,
+void KeyframeDensifier::OnFrame(std::span<const odometry::KeyframeView> window,
                                 const odometry::PreparedFrame& frame, const SE3d& cam_from_world,
                                 const odometry::AffineBrightness& brightness) {
   if (mode_ == PointMode::kDso) return;
   extra_.Trace(window, frame, cam_from_world, brightness);
 }
 
-void KeyframeDensifier::OnKeyframe(std::span<odometry::Keyframe* const> window,
-                                   std::span<const odometry::ImmaturePoint> tracking_candidates) {
+void KeyframeDensifier::OnKeyframe(std::span<const odometry::KeyframeView> window,
+                                   std::span<const Vec2f> taken) {
   if (mode_ == PointMode::kDso) return;
   extra_.FitConverged(window);
-  extra_.Select(*window.back(), tracking_candidates);
+  extra_.Select(window.back(), taken);
 }
 
-void KeyframeDensifier::FinalizeKeyframe(std::span<odometry::Keyframe* const> window, int slot) {
+void KeyframeDensifier::FinalizeKeyframe(std::span<const odometry::KeyframeView> window,
+                                         int slot) {
   if (mode_ == PointMode::kDso) return;
   extra_.Finalize(window, slot);
 }
 
-void KeyframeDensifier::AddPoints(const odometry::Keyframe& keyframe, bool final,
+void KeyframeDensifier::AddPoints(const odometry::KeyframeView& keyframe, bool final,
                                   std::vector<KeyframePoint>* points) {
   if (mode_ != PointMode::kDso) AddExtraPoints(keyframe, points);
   if (mode_ == PointMode::kFull) AddInterpolatedPoints(keyframe, final, points);
   if (options_.keep_fraction < 1.0) KeepFraction(points);
 }
 
-void KeyframeDensifier::AddExtraPoints(const odometry::Keyframe& keyframe,
+void KeyframeDensifier::AddExtraPoints(const odometry::KeyframeView& keyframe,
                                        std::vector<KeyframePoint>* points) const {
   for (const ExtraPoint& e : extra_.PointsOf(keyframe.id)) {
     KeyframePoint p;
@@ -103,7 +104,7 @@ void KeyframeDensifier::AddExtraPoints(const odometry::Keyframe& keyframe,
   }
 }
 
-void KeyframeDensifier::AddInterpolatedPoints(const odometry::Keyframe& keyframe, bool final,
+void KeyframeDensifier::AddInterpolatedPoints(const odometry::KeyframeView& keyframe, bool final,
                                               std::vector<KeyframePoint>* points) {
   std::vector<std::uint64_t> keys;
   keys.reserve(points->size());

@@ -16,7 +16,7 @@
 // interpolation runs when a keyframe's points are emitted (each window update and the
 // final event), over the points it has at that moment.
 //
-// Owned by the odometry's mapper thread (KeyframePointExtension).
+// Owned by the odometry's PointStage and run on its thread (KeyframePointExtension).
 
 #include <cstdint>
 #include <map>
@@ -60,12 +60,12 @@ class KeyframeDensifier final : public odometry::KeyframePointExtension {
  public:
   KeyframeDensifier(const PointCloudOptions& options, const odometry::OdometryOptions& odometry);
 
-  void OnFrame(std::span<odometry::Keyframe* const> window, const odometry::PreparedFrame& frame,
+  void OnFrame(std::span<const odometry::KeyframeView> window, const odometry::PreparedFrame& frame,
                const SE3d& cam_from_world, const odometry::AffineBrightness& brightness) override;
-  void OnKeyframe(std::span<odometry::Keyframe* const> window,
-                  std::span<const odometry::ImmaturePoint> tracking_candidates) override;
-  void FinalizeKeyframe(std::span<odometry::Keyframe* const> window, int slot) override;
-  void AddPoints(const odometry::Keyframe& keyframe, bool final,
+  void OnKeyframe(std::span<const odometry::KeyframeView> window,
+                  std::span<const Vec2f> taken) override;
+  void FinalizeKeyframe(std::span<const odometry::KeyframeView> window, int slot) override;
+  void AddPoints(const odometry::KeyframeView& keyframe, bool final,
                  std::vector<odometry::KeyframePoint>* points) override;
   void Forget(int keyframe_id) override {
     extra_.Forget(keyframe_id);
@@ -79,9 +79,9 @@ class KeyframeDensifier final : public odometry::KeyframePointExtension {
   const ExtraPointTracker& extra() const { return extra_; }
 
  private:
-  void AddExtraPoints(const odometry::Keyframe& keyframe,
+  void AddExtraPoints(const odometry::KeyframeView& keyframe,
                       std::vector<odometry::KeyframePoint>* points) const;
-  void AddInterpolatedPoints(const odometry::Keyframe& keyframe, bool final,
+  void AddInterpolatedPoints(const odometry::KeyframeView& keyframe, bool final,
                              std::vector<odometry::KeyframePoint>* points);
   void KeepFraction(std::vector<odometry::KeyframePoint>* points) const;
 

@@ -29,7 +29,7 @@ LocalMapper::LocalMapper(const OdometryOptions& options, PhotometricMode mode,
       optimizer_(options.window, mode),
       selector_(options.selection),
       min_activation_distance_(options.initial_activation_distance),
-      extension_(std::move(extension)) {}
+      points_(std::move(extension)) {}
 
 LocalMapper::~LocalMapper() = default;
 
@@ -38,6 +38,21 @@ std::vector<Keyframe*> LocalMapper::WindowKeyframes() const {
   window.reserve(window_.size());
   for (const auto& slot : window_) window.push_back(slot->keyframe.get());
   return window;
+}
+
+std::vector<KeyframeView> LocalMapper::WindowViews() const {
+  std::vector<KeyframeView> views;
+  views.reserve(window_.size());
+  for (const auto& slot : window_) views.push_back(ViewOf(*slot->keyframe));
+  return views;
+}
+
+std::vector<Vec2f> LocalMapper::TakenPixels(const Slot& slot) const {
+  std::vector<Vec2f> taken;
+  taken.reserve(slot.candidates.size() + slot.keyframe->points.size());
+  for (const ImmaturePoint& p : slot.candidates) taken.emplace_back(p.u(), p.v());
+  for (const ActivePoint& p : slot.keyframe->points) taken.emplace_back(p.u, p.v);
+  return taken;
 }
 
 int LocalMapper::SlotIndexOf(int keyframe_id) const {
@@ -62,7 +77,7 @@ int LocalMapper::active_points() const {
 MapperOutput LocalMapper::Process(const MapperInput& input, const BackEndBudget& budget) {
   MapperOutput out;
   budget_ = budget;
-  if (extension_ != nullptr) extension_->SetThrottled(!budget.densify);
+  points_.BeginStep();
   if (input.initialization != nullptr) {
     StartSegment(input, &out);
     return out;
@@ -81,7 +96,7 @@ MapperOutput LocalMapper::Process(const MapperInput& input, const BackEndBudget&
     MakeKeyframe(input, cam_from_world, &out);
   } else {
     ScopedTimer timer(timing_, "non_keyframe");
-    TraceCandidates(*input.frame, cam_from_world, input.brightness, budget.densify);
+    TraceCandidates(input.frame, cam_from_world, input.brightness, budget.densify);
   }
   return out;
 }
@@ -114,13 +129,17 @@ void LocalMapper::StartSegment(const MapperInput& input, MapperOutput* out) {
   window_.push_back(std::move(slot));
   prior_ = MarginalizationPrior();
   prior_.AddFrame();
-  if (extension_ != nullptr) extension_->OnKeyframe(WindowKeyframes(), {});
+  if (points_.has_extension()) {
+    points_.Submit(PointKeyframeCommand{WindowViews(), TakenPixels(*window_.front())},
+                   &out->events);
+  }
   EmitKeyframe(*window_.front(), &out->events);
   // The frame that completed the initialization, at the initializer's pose.
   MakeKeyframe(input, init.result.frame_from_first, out);
 }
 
 void LocalMapper::EndSegment(std::vector<OdometryEvent>* events) {
+  points_.BeginStep();
   for (int s = 0; s < static_cast<int>(window_.size()); ++s) EmitFinal(s, events);
   window_.clear();
   prior_ = MarginalizationPrior();
@@ -129,7 +148,7 @@ void LocalMapper::EndSegment(std::vector<OdometryEvent>* events) {
 bool LocalMapper::MakeKeyframe(const MapperInput& input, const SE3d& cam_from_world,
                                MapperOutput* out) {
   const std::shared_ptr<const PreparedFrame>& frame = input.frame;
-  TraceCandidates(*frame, cam_from_world, input.brightness, budget_.densify);
+  TraceCandidates(frame, cam_from_world, input.brightness, budget_.densify);
   FlagKeyframesForMarginalization();
 
   auto slot = std::make_unique<Slot>();
@@ -174,9 +193,9 @@ bool LocalMapper::MakeKeyframe(const MapperInput& input, const SE3d& cam_from_wo
   }
   FlagAndRemovePoints();
   SelectNewCandidates();
-  if (extension_ != nullptr) {
-    ScopedTimer timer(timing_, "points_keyframe");
-    extension_->OnKeyframe(WindowKeyframes(), window_.back()->candidates);
+  if (points_.has_extension()) {
+    points_.Submit(PointKeyframeCommand{WindowViews(), TakenPixels(*window_.back())},
+                   &out->events);
   }
   for (const auto& s : window_) {
     keyframes_[s->keyframe->id].world_from_cam = s->keyframe->world_from_cam();
@@ -213,8 +232,10 @@ TrackingReference LocalMapper::MakeTrackingReference() const {
   return reference;
 }
 
-void LocalMapper::TraceCandidates(const PreparedFrame& frame, const SE3d& cam_from_world,
-                                  const AffineBrightness& brightness, bool densify) {
+void LocalMapper::TraceCandidates(const std::shared_ptr<const PreparedFrame>& frame_ptr,
+                                  const SE3d& cam_from_world, const AffineBrightness& brightness,
+                                  bool densify) {
+  const PreparedFrame& frame = *frame_ptr;
   {
     ScopedTimer timer(timing_, "trace");
     const PinholeCamera& camera = frame.pyramid.cameras[0];
@@ -228,9 +249,9 @@ void LocalMapper::TraceCandidates(const PreparedFrame& frame, const SE3d& cam_fr
         point.TraceOn(frame.pyramid, pair, options_.trace);
     }
   }
-  if (extension_ != nullptr && densify) {
-    ScopedTimer timer(timing_, "points_trace");
-    extension_->OnFrame(WindowKeyframes(), frame, cam_from_world, brightness);
+  if (points_.has_extension() && densify) {
+    points_.Submit(PointFrameCommand{WindowViews(), frame_ptr, cam_from_world, brightness},
+                   nullptr);
   }
 }
 
@@ -544,16 +565,14 @@ void LocalMapper::MarginalizeFlaggedKeyframes(std::vector<OdometryEvent>* events
 void LocalMapper::EmitFinal(int slot, std::vector<OdometryEvent>* events) {
   const Keyframe& kf = *window_[slot]->keyframe;
   keyframes_[kf.id].world_from_cam = kf.world_from_cam();
-  if (extension_ != nullptr) {
-    ScopedTimer timer(timing_, "points_finalize");
-    extension_->FinalizeKeyframe(WindowKeyframes(), slot);
-  }
-  events->push_back(
-      KeyframeFinalEvent{kf.id, segment_, kf.world_from_cam(), PointsOf(kf, true), kf.frame_id});
-  if (extension_ != nullptr) extension_->Forget(kf.id);
+  points_.Submit(
+      PointFinalCommand{
+          WindowViews(), slot,
+          KeyframeFinalEvent{kf.id, segment_, kf.world_from_cam(), PointsOf(kf), kf.frame_id}},
+      events);
 }
 
-std::vector<KeyframePoint> LocalMapper::PointsOf(const Keyframe& keyframe, bool final) {
+std::vector<KeyframePoint> LocalMapper::PointsOf(const Keyframe& keyframe) const {
   std::vector<KeyframePoint> points;
   points.reserve(keyframe.points.size() + keyframe.marginalized_points.size());
   auto add = [&](const ActivePoint& p, KeyframePoint::Source source) {
@@ -571,10 +590,6 @@ std::vector<KeyframePoint> LocalMapper::PointsOf(const Keyframe& keyframe, bool 
   for (const ActivePoint& p : keyframe.marginalized_points) {
     add(p, KeyframePoint::Source::kMarginalized);
   }
-  if (extension_ != nullptr) {
-    ScopedTimer timer(timing_, final ? "points_final" : "points_update");
-    extension_->AddPoints(keyframe, final, &points);
-  }
   return points;
 }
 
@@ -587,8 +602,8 @@ void LocalMapper::EmitKeyframe(const Slot& slot, std::vector<OdometryEvent>* eve
   event.segment = segment_;
   event.world_from_cam = kf.world_from_cam();
   event.rgb = std::shared_ptr<const ImageRgb8>(kf.frame, &kf.frame->rgb);
-  event.points = PointsOf(kf, false);
-  events->push_back(std::move(event));
+  event.points = PointsOf(kf);
+  points_.Submit(PointEventCommand{std::move(event), {ViewOf(kf)}, !budget_.densify}, events);
 }
 
 void LocalMapper::EmitWindowUpdate(std::vector<OdometryEvent>* events) {
@@ -596,9 +611,9 @@ void LocalMapper::EmitWindowUpdate(std::vector<OdometryEvent>* events) {
   event.segment = segment_;
   for (const auto& slot : window_) {
     const Keyframe& kf = *slot->keyframe;
-    event.keyframes.push_back({kf.id, kf.world_from_cam(), PointsOf(kf, false)});
+    event.keyframes.push_back({kf.id, kf.world_from_cam(), PointsOf(kf)});
   }
-  events->push_back(std::move(event));
+  points_.Submit(PointEventCommand{std::move(event), WindowViews(), !budget_.densify}, events);
 }
 
 }  // namespace mgso::odometry

@@ -19,6 +19,7 @@
 #include "mgso/odometry/odometry_events.h"
 #include "mgso/odometry/odometry_options.h"
 #include "mgso/odometry/pixel_selector.h"
+#include "mgso/odometry/point_stage.h"
 #include "mgso/odometry/window.h"
 #include "mgso/odometry/window_optimizer.h"
 #include "mgso/util/timer.h"
@@ -85,7 +86,8 @@ class LocalMapper {
   using ReferenceSink = std::function<void(TrackingReference)>;
 
   // `extension` (optional) adds points to the keyframes' clouds without entering the pose
-  // estimation (MGSO's densification); the mapper owns it and calls it on its thread.
+  // estimation (MGSO's densification); the mapper owns it through its PointStage, which
+  // runs it on this thread or, after StartPointThread, on a thread of its own.
   LocalMapper(const OdometryOptions& options, PhotometricMode mode,
               std::unique_ptr<KeyframePointExtension> extension = nullptr);
   ~LocalMapper();
@@ -102,6 +104,19 @@ class LocalMapper {
   void SetReferenceSink(ReferenceSink sink) { reference_sink_ = std::move(sink); }
   // Ends the current segment: final events for the keyframes in the window, then empty.
   void EndSegment(std::vector<OdometryEvent>* events);
+
+  // Threaded odometry: the extension runs on its own thread (point_stage.h); the events
+  // that carry keyframe points go to `sink` in order once complete, instead of coming back
+  // in Process's output. StopPointThread finishes what is queued (the sink gets it) and
+  // returns to running it inline; it never throws (point_stage_error()).
+  void StartPointThread(PointStage::Sink sink, bool realtime, const std::string& priority) {
+    points_.StartThread(std::move(sink), realtime, priority);
+  }
+  void StopPointThread() { points_.StopThread(); }
+  std::exception_ptr point_stage_error() const { return points_.error(); }
+  PointStageStats point_stage_stats() const { return points_.stats(); }
+  // The densification's timings (points_*); after StopPointThread when it was threaded.
+  const TimingStats& point_timing() const { return points_.timing(); }
 
   // Keyframes of every segment with their latest (final once marginalized) poses.
   struct KeyframeRecord {
@@ -125,8 +140,9 @@ class LocalMapper {
 
   void StartSegment(const MapperInput& input, MapperOutput* out);
   bool MakeKeyframe(const MapperInput& input, const SE3d& cam_from_world, MapperOutput* out);
-  void TraceCandidates(const PreparedFrame& frame, const SE3d& cam_from_world,
-                       const AffineBrightness& brightness, bool densify);
+  void TraceCandidates(const std::shared_ptr<const PreparedFrame>& frame,
+                       const SE3d& cam_from_world, const AffineBrightness& brightness,
+                       bool densify);
   void FlagKeyframesForMarginalization();
   void AddResidualsToNewestKeyframe();
   void ActivateCandidates();
@@ -139,9 +155,12 @@ class LocalMapper {
   void EmitWindowUpdate(std::vector<OdometryEvent>* events);
   // The final event of window_[slot], which then leaves the extension.
   void EmitFinal(int slot, std::vector<OdometryEvent>* events);
-  // final: for the keyframe's final event.
-  std::vector<KeyframePoint> PointsOf(const Keyframe& keyframe, bool final);
+  // The keyframe's own points (active, then marginalized); the stage adds the extension's.
+  std::vector<KeyframePoint> PointsOf(const Keyframe& keyframe) const;
   std::vector<Keyframe*> WindowKeyframes() const;
+  std::vector<KeyframeView> WindowViews() const;
+  // The pixels the odometry uses in window_[slot]: its candidates and its own points.
+  std::vector<Vec2f> TakenPixels(const Slot& slot) const;
   int SlotIndexOf(int keyframe_id) const;
   SE3d CamFromWorldOf(int keyframe_id) const;
 
@@ -157,7 +176,7 @@ class LocalMapper {
   int segment_first_keyframe_ = -1;
   std::vector<KeyframeRecord> keyframes_;  // indexed by keyframe id
   int failed_initializations_ = 0;
-  std::unique_ptr<KeyframePointExtension> extension_;
+  PointStage points_;
   ReferenceSink reference_sink_;
   BackEndBudget budget_;  // of the input being processed
   TimingStats timing_;

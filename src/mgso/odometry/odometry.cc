@@ -16,18 +16,16 @@ namespace mgso::odometry {
 
 // The back-end thread: pops tracked frames, runs the LocalMapper, and posts its outputs.
 // It never makes the tracker wait, and catches up when behind as DSO's mapping thread does
-// (CatchUpRule: traces skipped, in real time only the newest frame made a keyframe); the
-// densification is throttled when frames wait (real time: keyframes too) or the system
-// sheds load, and the window's point budget shrinks at the last shedding level
-// (BackEndBudget).
+// (CatchUpRule: traces skipped, in real time only the newest frame made a keyframe). The
+// densification runs after it on the point stage's thread (point_stage.h), which posts the
+// completed keyframe events here too; it is throttled when the system sheds load, and the
+// window's point budget shrinks at the last shedding level (BackEndBudget).
 struct Odometry::Worker {
-  static constexpr std::size_t kDensifyBacklog = 1;  // frames waiting beyond which it throttles
-
   struct Message {
     MapperInput input;
     bool end_segment = false;
   };
-  Worker(LocalMapper* local_mapper, bool real_time)
+  Worker(LocalMapper* local_mapper, bool real_time, const std::string& point_thread_priority)
       : mapper(local_mapper), realtime(real_time), inputs(256) {
     // The reference goes to the tracker as soon as the window optimization is done.
     mapper->SetReferenceSink([this](TrackingReference reference) {
@@ -35,12 +33,23 @@ struct Odometry::Worker {
       output.reference = std::move(reference);
       Post(std::move(output), /*processed=*/false);
     });
+    // The densification's completed events, in order, whenever they are ready.
+    mapper->StartPointThread(
+        [this](std::vector<OdometryEvent> events) {
+          MapperOutput output;
+          output.events = std::move(events);
+          Post(std::move(output), /*processed=*/false);
+        },
+        realtime, point_thread_priority);
     thread = std::thread([this] { Run(); });
   }
   ~Worker() { Stop(); }
+  // Joins the back end, then lets the point stage finish what is queued (its last events
+  // land in `outputs`). Afterwards the mapper runs inline again.
   void Stop() {
     inputs.Close();
     if (thread.joinable()) thread.join();
+    mapper->StopPointThread();
     mapper->SetReferenceSink(nullptr);  // references come back in Process's output again
   }
 
@@ -78,7 +87,7 @@ struct Odometry::Worker {
         input.is_keyframe = step.keyframe;
         if (step.demoted) stats.demoted_keyframes.fetch_add(1, std::memory_order_relaxed);
         if (step.process) {
-          output = mapper->Process(input, Budget(behind, input.is_keyframe));
+          output = mapper->Process(input, Budget());
         } else {
           stats.skipped_traces.fetch_add(1, std::memory_order_relaxed);
         }
@@ -87,13 +96,12 @@ struct Odometry::Worker {
     }
   }
 
-  BackEndBudget Budget(std::size_t behind, bool is_keyframe) {
+  BackEndBudget Budget() {
     BackEndBudget budget;
     {
       std::lock_guard lock(mutex);
       budget = system_budget;
     }
-    budget.densify = budget.densify && ((!realtime && is_keyframe) || behind <= kDensifyBacklog);
     if (!budget.densify) stats.throttled_frames.fetch_add(1, std::memory_order_relaxed);
     if (budget.point_scale < 1.0) {
       stats.reduced_budget_frames.fetch_add(1, std::memory_order_relaxed);
@@ -147,7 +155,9 @@ Odometry::Odometry(const OdometryOptions& options, PhotometricMode mode, bool th
       threaded_(threaded),
       tracker_(options, mode),
       mapper_(std::make_unique<LocalMapper>(options, mode, std::move(extension))) {
-  if (threaded_) worker_ = std::make_unique<Worker>(mapper_.get(), realtime);
+  if (threaded_) {
+    worker_ = std::make_unique<Worker>(mapper_.get(), realtime, options.point_thread_priority);
+  }
 }
 
 Odometry::~Odometry() = default;
@@ -217,11 +227,13 @@ void Odometry::Finish(std::vector<OdometryEvent>* events) {
       worker_->changed.wait(lock,
                             [&] { return worker_->pending == 0 || worker_->error != nullptr; });
     }
-    DrainWorker(events, false);
     worker_->Rethrow();
+    worker_->Stop();  // joins both threads; the mapper is ours again
+    DrainWorker(events, false);
+    if (std::exception_ptr error = mapper_->point_stage_error()) std::rethrow_exception(error);
     BackEndStats stats = back_end_stats();
-    worker_->Stop();  // joins the thread; the mapper is ours again
     stats.cpu_s = worker_->cpu_s;
+    stats.points_cpu_s = mapper_->point_stage_stats().cpu_s;
     worker_.reset();
     final_back_end_stats_ = stats;
   }
@@ -283,6 +295,9 @@ BackEndStats Odometry::back_end_stats() const {
     s.skipped_traces = worker_->stats.skipped_traces.load(std::memory_order_relaxed);
     s.throttled_frames = worker_->stats.throttled_frames.load(std::memory_order_relaxed);
     s.reduced_budget_frames = worker_->stats.reduced_budget_frames.load(std::memory_order_relaxed);
+    const PointStageStats points = mapper_->point_stage_stats();
+    s.skipped_point_traces = points.skipped_traces;
+    s.throttled_point_events = points.throttled_events;
   } else {
     s = final_back_end_stats_;
   }
@@ -308,7 +323,10 @@ OdometryStats Odometry::stats() const {
 
 TimingStats Odometry::timing() const {
   TimingStats merged = tracker_.timing();
-  if (!threaded_ || finished_) merged.Merge(mapper_->timing());
+  if (!threaded_ || finished_) {
+    merged.Merge(mapper_->timing());
+    merged.Merge(mapper_->point_timing());
+  }
   return merged;
 }
 

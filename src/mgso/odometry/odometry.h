@@ -54,6 +54,11 @@ struct BackEndStats {
   int skipped_traces = 0;         // non-keyframes not traced (more than 3 frames behind)
   int throttled_frames = 0;       // processed without the optional densification
   int reduced_budget_frames = 0;  // processed with a reduced window point budget
+  // The densification's thread (point_stage.h), real time: extra-point traces left out and
+  // events completed throttled because it was behind.
+  int skipped_point_traces = 0;
+  int throttled_point_events = 0;
+  double points_cpu_s = 0.0;  // CPU time of the densification's thread (after Finish)
   double cpu_s = 0.0;             // CPU time of the back-end thread (known after Finish)
   // The tracker waited for a keyframe's reference (wait_for_keyframe_flow_score).
   int stale_reference_waits = 0;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "mgso/util/thread_priority.h"
+
 namespace mgso::odometry {
 
 void OdometryOptions::Validate() const {
@@ -14,6 +16,8 @@ void OdometryOptions::Validate() const {
           "must be in [0, 1)");
   Require(initialization_failure_rmse.size() == 3, "initialization_failure_rmse",
           "needs 3 values (2nd, 3rd, 4th keyframe)");
+  Require(IsThreadPriority(point_thread_priority), "point_thread_priority",
+          "must be normal, nice10, nice19 or idle");
   Require(std::isfinite(wait_for_keyframe_flow_score) && wait_for_keyframe_flow_score >= 0,
           "wait_for_keyframe_flow_score", "must be finite and non-negative");
   selection.Validate();

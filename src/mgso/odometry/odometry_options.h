@@ -41,6 +41,10 @@ struct OdometryOptions {
   // 2-core Xeon at 2 GHz, 3.0 made the tracker wait 4 times per default sequence (~120 ms
   // each, p95 latency 111-123 ms against 17-22 ms at 0, same ATE and segments).
   double wait_for_keyframe_flow_score = 0.0;
+  // Threaded: the scheduling class of the densification's thread (point_stage.h):
+  // normal, nice10, nice19 or idle (util/thread_priority.h), so that it takes the CPU time
+  // the tracker and the window leave.
+  std::string point_thread_priority = "nice10";
 
   PixelSelectorOptions selection;
   CoarseTrackerOptions tracker;
@@ -65,6 +69,7 @@ struct OdometryOptions {
     v("min_idepth_hessian_for_marginalization", min_idepth_hessian_for_marginalization);
     v("initialization_failure_rmse", initialization_failure_rmse);
     v("wait_for_keyframe_flow_score", wait_for_keyframe_flow_score);
+    v("point_thread_priority", point_thread_priority);
     v("selection", selection);
     v("tracker", tracker);
     v("keyframe", keyframe);

@@ -9,6 +9,7 @@
 #include "mgso/system/odometry_run.h"
 #include "mgso/system/slam_runners.h"
 #include "mgso/util/error.h"
+#include "mgso/util/thread_priority.h"
 
 namespace mgso::system {
 namespace detail {
@@ -111,9 +112,8 @@ void RunSettings::Validate() const {
   Require(final_threads >= 0 && final_threads <= 256, "run.final_threads", "must be in [0, 256]");
   Require(frame_queue >= 1, "run.frame_queue", "must be at least 1");
   Require(event_queue >= 16, "run.event_queue", "must be at least 16");
-  Require(mapper_priority == "idle" || mapper_priority == "nice19" || mapper_priority == "nice10" ||
-              mapper_priority == "normal",
-          "run.mapper_priority", "must be idle, nice19, nice10 or normal");
+  Require(IsThreadPriority(mapper_priority), "run.mapper_priority",
+          "must be idle, nice19, nice10 or normal");
   Require(preload_max_mb >= 0, "run.preload_max_mb", "must be non-negative");
   Require(iterations_per_frame >= 0, "run.iterations_per_frame", "must be non-negative");
   Require(eval_every >= 1, "run.eval_every", "must be at least 1");

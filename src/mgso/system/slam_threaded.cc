@@ -10,37 +10,17 @@
 #include <optional>
 #include <thread>
 
-#include <sched.h>
 #include <spdlog/spdlog.h>
-#include <sys/resource.h>
-#include <unistd.h>
 
 #include "mgso/system/slam_runners.h"
 #include "mgso/util/bounded_queue.h"
+#include "mgso/util/thread_priority.h"
 
 namespace mgso::system::detail {
 namespace {
 
 using namespace std::chrono_literals;
 using EventQueue = BoundedQueue<odometry::OdometryEvent>;
-
-// The mapping thread's scheduling class (run.mapper_priority), best effort: without the
-// permission nothing changes. Linux applies both to the calling thread alone.
-void SetThisThreadsPriority(const std::string& priority) {
-  if (priority == "normal") return;
-  if (priority == "idle") {
-    sched_param param{};
-    param.sched_priority = 0;
-    if (sched_setscheduler(0, SCHED_IDLE, &param) != 0) {
-      spdlog::debug("could not put the mapping thread in SCHED_IDLE");
-    }
-    return;
-  }
-  const int nice_value = priority == "nice19" ? 19 : 10;
-  if (setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), nice_value) != 0) {
-    spdlog::debug("could not lower the mapping thread's priority");
-  }
-}
 
 bool CarriesKeyframes(const odometry::OdometryEvent& event) {
   return !std::holds_alternative<odometry::FramePoseEvent>(event);
