@@ -2,9 +2,10 @@
 # Real-time benchmark of `mgso run --realtime` (docs/system.md, "Real time"). On the default
 # synthetic sequence and on a faster-motion one (the same room, twice the speed limits:
 # 1.2 m/s, 80°/s), each quiet and with a competing busy process on one core, it prints one
-# table: frames dropped, frames the initializer passed over, segments, ATE (and the offline
-# ATE of the same sequence, `mgso odometry --deterministic`), tracking latency p50/p95,
-# per-thread CPU time, load shedding, mapping iterations, PSNR of the in-stream map.
+# table: frames dropped, segments, seconds the playback clock was held for initialization,
+# ATE (and the offline ATE of the same sequence, `mgso odometry --deterministic`, and their
+# ratio), tracking latency p50/p95, per-thread CPU time, what the back end and the
+# densification left out, load shedding, mapping iterations, PSNR of the in-stream map.
 #
 #   scripts/realtime_bench.sh [options] [-- extra arguments for mgso run]
 #
@@ -84,15 +85,15 @@ table="$out/table.md"
 {
   echo "CPU: ${cpu:-unknown}, $cores cores; $(date -u +%Y-%m-%d); final iterations $final_iterations"
   echo
-  echo "| sequence | load | dropped | passed over (init) | segments | ATE % of path (offline) | latency p50 / p95 ms | CPU s reader / tracking / back end / mapping | shedding: frames at levels 1-3 | mapping iterations | PSNR dB |"
-  echo "|---|---|---|---|---|---|---|---|---|---|---|"
+  echo "| sequence | load | dropped | segments | clock held s | ATE % of path (offline, ratio) | latency p50 / p95 ms | CPU s reader / tracking / back end / densify / mapping | demoted keyframes, skipped point traces | shedding: frames at levels 1-3 | mapping iterations | PSNR dB |"
+  echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 } >"$table"
 
 row() {  # name load metrics.json offline_ate
   local m=$3
   jq -r --arg name "$1" --arg load "$2" --arg offline "$4" '
     def f(n): if . == null then "-" else (. * pow(10; n) | round / pow(10; n) | tostring) end;
-    "| \($name) | \($load) | \(.dropped_frames) / \(.frames) (\((.dropped_frames / .frames * 100) | f(1)) %) | \(.initializer_skipped_frames // 0) | \(.segments) | \(.ate_percent_of_path | f(3)) (\($offline)) | \(.tracking_latency_ms.p50 | f(1)) / \(.tracking_latency_ms.p95 | f(1)) | \(.thread_cpu_s.reader | f(1)) / \(.thread_cpu_s.tracking | f(1)) / \(.thread_cpu_s.back_end | f(1)) / \(.thread_cpu_s.mapping | f(1)) | \(.load_shedding.frames_at_level[1]), \(.load_shedding.frames_at_level[2]), \(.load_shedding.frames_at_level[3]) | \(.mapping_iterations) | \(.psnr_db | f(2)) |"
+    "| \($name) | \($load) | \(.dropped_frames) / \(.frames) (\((.dropped_frames / .frames * 100) | f(1)) %) | \(.segments) | \(.playback.clock_held_s // 0 | f(1)) | \(.ate_percent_of_path | f(3)) (\($offline), \(if ($offline | tonumber? // 0) > 0 then (.ate_percent_of_path / ($offline | tonumber) | f(2)) else "-" end)x) | \(.tracking_latency_ms.p50 | f(1)) / \(.tracking_latency_ms.p95 | f(1)) | \(.thread_cpu_s.reader | f(1)) / \(.thread_cpu_s.tracking | f(1)) / \(.thread_cpu_s.back_end | f(1)) / \(.thread_cpu_s.densify // 0 | f(1)) / \(.thread_cpu_s.mapping | f(1)) | \(.load_shedding.back_end.demoted_keyframes), \(.load_shedding.back_end.skipped_point_traces // 0) | \(.load_shedding.frames_at_level[1]), \(.load_shedding.frames_at_level[2]), \(.load_shedding.frames_at_level[3]) | \(.mapping_iterations) | \(.psnr_db | f(2)) |"
   ' "$m"
 }
 

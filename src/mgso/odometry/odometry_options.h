@@ -43,8 +43,11 @@ struct OdometryOptions {
   double wait_for_keyframe_flow_score = 0.0;
   // Threaded: the scheduling class of the densification's thread (point_stage.h):
   // normal, nice10, nice19 or idle (util/thread_priority.h), so that it takes the CPU time
-  // the tracker and the window leave.
-  std::string point_thread_priority = "nice10";
+  // the tracker and the window leave. Measured on the 2-core Xeon at 2 GHz (default
+  // sequence, mgso run --realtime, two runs each): idle p95 latency 17-18 ms, in-stream
+  // PSNR 24.0-24.5 dB (the mapper, also idle, shares the leftovers); nice10 18-22 ms,
+  // 21.9-23.2 dB; same ATE.
+  std::string point_thread_priority = "idle";
 
   PixelSelectorOptions selection;
   CoarseTrackerOptions tracker;

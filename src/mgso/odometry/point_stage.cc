@@ -32,7 +32,15 @@ void PointStage::Submit(PointCommand command, std::vector<OdometryEvent>* events
     Run(command, 0, events);
     return;
   }
-  if (!queue_->Push({std::move(command), steps_.load(std::memory_order_relaxed)})) {
+  const std::int64_t step = steps_.load(std::memory_order_relaxed);
+  // Real time: a stage far behind gets no more traces queued, so that it holds a bounded
+  // number of frames beyond the window's. An empty queue is never behind.
+  if (realtime_ && std::holds_alternative<PointFrameCommand>(command) && queue_->size() > 0 &&
+      step - done_step_.load(std::memory_order_relaxed) > kQueuedTraceBacklog) {
+    skipped_traces_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  if (!queue_->Push({std::move(command), step})) {
     // Closed by the thread after an error.
     MGSO_CHECK(error_ != nullptr, "point stage used after StopThread");
     std::rethrow_exception(error_);
@@ -70,6 +78,7 @@ void PointStage::Loop() {
     std::vector<OdometryEvent> events;
     while (std::optional<Queued> queued = queue_->Pop()) {
       Run(queued->command, steps_.load(std::memory_order_relaxed) - queued->step, &events);
+      done_step_.store(queued->step, std::memory_order_relaxed);
       if (!events.empty()) {
         sink_(std::move(events));
         events.clear();

@@ -15,8 +15,11 @@
 //   it is behind, counted in back-end steps (BeginStep: one per frame the back end
 //   processes) submitted after the command's own: it skips extra-point traces (OnFrame)
 //   more than kTraceBacklog steps behind and throttles the interpolation more than
-//   kThrottleBacklog behind; events are never dropped. Offline it does all the work (a full
-//   queue makes Submit wait).
+//   kThrottleBacklog behind (more than kQueuedTraceBacklog behind a trace is not even queued,
+//   so a stage that falls far behind holds a bounded number of frames); events are never
+//   dropped: a full
+//   queue (kQueueCapacity, ~100 keyframes' commands) makes Submit wait. Offline it does all
+//   the work.
 //
 // Owned by the LocalMapper; Submit is called on the LocalMapper's thread.
 
@@ -75,6 +78,8 @@ class PointStage {
   using Sink = std::function<void(std::vector<OdometryEvent>)>;
   static constexpr std::int64_t kTraceBacklog = 2;
   static constexpr std::int64_t kThrottleBacklog = 1;
+  // Traces are not even queued this many steps behind the last command run.
+  static constexpr std::int64_t kQueuedTraceBacklog = 8;
 
   explicit PointStage(std::unique_ptr<KeyframePointExtension> extension);
   ~PointStage();
@@ -120,6 +125,7 @@ class PointStage {
   Sink sink_;
   std::unique_ptr<BoundedQueue<Queued>> queue_;  // threaded only
   std::atomic<std::int64_t> steps_{0};           // BeginStep calls
+  std::atomic<std::int64_t> done_step_{0};       // step of the last command the thread ran
   std::thread thread_;
   std::exception_ptr error_;  // set by the thread before it closes the queue
   std::atomic<int> skipped_traces_{0};

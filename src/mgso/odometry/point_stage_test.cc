@@ -21,12 +21,15 @@ class RecordingExtension final : public KeyframePointExtension {
     std::vector<std::string> calls;
     std::condition_variable released;
     bool gate_open = true;  // OnFrame blocks while false
+    int entered = 0;        // OnFrame calls begun
   };
   explicit RecordingExtension(Log* log) : log_(log) {}
 
   void OnFrame(std::span<const KeyframeView> window, const PreparedFrame& frame, const SE3d&,
                const AffineBrightness&) override {
     std::unique_lock lock(log_->mutex);
+    ++log_->entered;
+    log_->released.notify_all();
     log_->released.wait(lock, [&] { return log_->gate_open; });
     log_->calls.push_back("frame " + std::to_string(frame.id) + " window " +
                           std::to_string(window.size()));
@@ -213,13 +216,47 @@ TEST(PointStage, RealTimeSkipsTracesWhenBehindButKeepsEveryEvent) {
   }
   log.released.notify_all();
   stage.StopThread();
-  // The first trace ran (it was popped before the others arrived); of the other seven, the
-  // ones more than two steps behind the newest were left out.
+  // Of the frames queued behind the first, those more than two steps behind the newest when
+  // popped were left out (frames 2-6; frame 1 too if the thread popped it only after
+  // everything had arrived).
   const PointStageStats stats = stage.stats();
   EXPECT_GE(stats.skipped_traces, 5);
-  EXPECT_LE(stats.skipped_traces, 7);
+  EXPECT_LE(stats.skipped_traces, 6);
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(log.calls.back(), "points 0");  // one step behind: not throttled
+}
+
+// Real time: a stage far behind (here: stuck in a trace) gets no more traces queued beyond
+// kQueuedTraceBacklog steps, so the frames it holds stay bounded.
+TEST(PointStage, RealTimeQueuesABoundedNumberOfTraces) {
+  RecordingExtension::Log log;
+  log.gate_open = false;
+  PointStage stage(std::make_unique<RecordingExtension>(&log));
+  stage.StartThread([](std::vector<OdometryEvent>) {}, /*realtime=*/true, "normal");
+  std::vector<OdometryEvent> none;
+  const std::vector<KeyframeView> one = {View(0)};
+  std::weak_ptr<const PreparedFrame> newest;
+  for (int f = 1; f <= 40; ++f) {
+    stage.BeginStep();
+    auto frame = std::make_shared<PreparedFrame>();
+    frame->id = 100 + f;
+    newest = frame;
+    stage.Submit(PointFrameCommand{one, frame, SE3d(), {}}, &none);
+    if (f == 1) {  // until the thread is stuck in frame 1's trace
+      std::unique_lock lock(log.mutex);
+      log.released.wait(lock, [&] { return log.entered > 0; });
+    }
+  }
+  // Frames 2-8 wait in the queue; 9-40 were not queued.
+  EXPECT_EQ(stage.stats().skipped_traces, 40 - static_cast<int>(PointStage::kQueuedTraceBacklog));
+  EXPECT_TRUE(newest.expired());
+  {
+    std::lock_guard lock(log.mutex);
+    log.gate_open = true;
+  }
+  log.released.notify_all();
+  stage.StopThread();
+  EXPECT_EQ(stage.stats().skipped_traces, 39);  // the queued ones are far behind when popped
 }
 
 TEST(PointStage, AnErrorOfTheThreadReachesTheBackEnd) {

@@ -46,6 +46,7 @@ std::vector<io::Frame> FrameReader::Preload(Range range) {
     return {};
   }
   Stopwatch watch;
+  const double cpu_start = ThreadCpuSeconds();
   std::vector<io::Frame> frames;
   frames.reserve(count);
   for (int i = range.begin; i < range.end; i += config_.frame_step) {
@@ -59,6 +60,7 @@ std::vector<io::Frame> FrameReader::Preload(Range range) {
   }
   preloaded_ = static_cast<int>(frames.size());
   preload_s_ = watch.ElapsedSeconds();
+  preload_cpu_s_ = ThreadCpuSeconds() - cpu_start;
   spdlog::info("preloaded {} frames in {:.1f} s", preloaded_, preload_s_);
   return frames;
 }

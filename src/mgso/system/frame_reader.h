@@ -77,6 +77,7 @@ class FrameReader {
   int preloaded() const { return preloaded_; }
   double held_s() const { return held_s_; }
   double preload_s() const { return preload_s_; }
+  double preload_cpu_s() const { return preload_cpu_s_; }  // the reader thread's CPU time
 
  private:
   struct Range {
@@ -100,6 +101,7 @@ class FrameReader {
   int preloaded_ = 0;
   double held_s_ = 0.0;
   double preload_s_ = 0.0;
+  double preload_cpu_s_ = 0.0;
 };
 
 }  // namespace mgso::system

@@ -147,7 +147,7 @@ struct FrameLatency {
 // CPU time each thread used (CLOCK_THREAD_CPUTIME_ID), seconds; 0 for threads the runner
 // did not have.
 struct ThreadCpu {
-  double reader_s = 0.0;
+  double reader_s = 0.0;  // while frames were released (a preload not included)
   double tracking_s = 0.0;
   double back_end_s = 0.0;
   double mapping_s = 0.0;  // during the stream

@@ -122,7 +122,8 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
     } catch (...) {
       reader_error = std::current_exception();
     }
-    result.cpu.reader_s = ThreadCpuSeconds();  // read after the join
+    // Read after the join; the preload is reported on its own (playback.preload_s).
+    result.cpu.reader_s = ThreadCpuSeconds() - parts.reader.preload_cpu_s();
     frames.Close();
   });
   std::jthread mapper_thread([&] {
