@@ -38,11 +38,11 @@ namespace {
 std::string FormatLatencies(const std::vector<system::FrameLatency>& latencies) {
   std::string text = "# frame_id timestamp latency_ms on_demand\n";
   for (const system::FrameLatency& f : latencies) {
-    text += fmt::format("{} {:.6f} {:.3f} {}\n", f.frame_id, f.timestamp, f.ms, f.on_demand ? 1 : 0);
+    text +=
+        fmt::format("{} {:.6f} {:.3f} {}\n", f.frame_id, f.timestamp, f.ms, f.on_demand ? 1 : 0);
   }
   return text;
 }
-
 
 // The one piece of process-wide state: set by SIGINT, read by the run (signal handlers can
 // reach nothing else).
@@ -207,12 +207,10 @@ int RunRunCommand(const RunArgs& args) {
                                     {"p95", result.latency.p95_ms},
                                     {"max", result.latency.max_ms},
                                     {"mean", result.latency.mean_ms}};
-  metrics["thread_cpu_s"] = {{"reader", result.cpu.reader_s},
-                             {"tracking", result.cpu.tracking_s},
-                             {"back_end", result.cpu.back_end_s},
-                             {"densify", result.back_end.points_cpu_s},
-                             {"mapping", result.cpu.mapping_s},
-                             {"final_iterations_wall", result.cpu.final_s}};
+  metrics["thread_cpu_s"] = {
+      {"reader", result.cpu.reader_s},     {"tracking", result.cpu.tracking_s},
+      {"back_end", result.cpu.back_end_s}, {"densify", result.back_end.points_cpu_s},
+      {"mapping", result.cpu.mapping_s},   {"final_iterations_wall", result.cpu.final_s}};
   metrics["load_shedding"] = {
       {"frames_at_level", result.shedding.frames_at_level},
       {"max_level", result.shedding.max_level},

@@ -41,8 +41,7 @@ std::vector<ActivationTarget> TargetsOf(std::span<const KeyframeView> window, in
     const KeyframeView& target = window[t];
     ActivationTarget a;
     a.frame = &target.frame->pyramid;
-    a.host_to_target =
-        PairOf(host, target.cam_from_world, target.exposure(), target.brightness);
+    a.host_to_target = PairOf(host, target.cam_from_world, target.exposure(), target.brightness);
     targets.push_back(a);
   }
   return targets;

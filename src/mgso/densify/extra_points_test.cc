@@ -16,8 +16,8 @@
 namespace mgso::densify {
 namespace {
 
-using odometry::KeyframeView;
 using odometry::KeyframePoint;
+using odometry::KeyframeView;
 
 using odometry::testing::SyntheticScene;
 using odometry::testing::SyntheticView;

@@ -76,8 +76,7 @@ void KeyframeDensifier::OnKeyframe(std::span<const odometry::KeyframeView> windo
   extra_.Select(window.back(), taken);
 }
 
-void KeyframeDensifier::FinalizeKeyframe(std::span<const odometry::KeyframeView> window,
-                                         int slot) {
+void KeyframeDensifier::FinalizeKeyframe(std::span<const odometry::KeyframeView> window, int slot) {
   if (mode_ == PointMode::kDso) return;
   extra_.Finalize(window, slot);
 }

@@ -194,8 +194,7 @@ bool LocalMapper::MakeKeyframe(const MapperInput& input, const SE3d& cam_from_wo
   FlagAndRemovePoints();
   SelectNewCandidates();
   if (points_.has_extension()) {
-    points_.Submit(PointKeyframeCommand{WindowViews(), TakenPixels(*window_.back())},
-                   &out->events);
+    points_.Submit(PointKeyframeCommand{WindowViews(), TakenPixels(*window_.back())}, &out->events);
   }
   for (const auto& s : window_) {
     keyframes_[s->keyframe->id].world_from_cam = s->keyframe->world_from_cam();
@@ -565,11 +564,10 @@ void LocalMapper::MarginalizeFlaggedKeyframes(std::vector<OdometryEvent>* events
 void LocalMapper::EmitFinal(int slot, std::vector<OdometryEvent>* events) {
   const Keyframe& kf = *window_[slot]->keyframe;
   keyframes_[kf.id].world_from_cam = kf.world_from_cam();
-  points_.Submit(
-      PointFinalCommand{
-          WindowViews(), slot,
-          KeyframeFinalEvent{kf.id, segment_, kf.world_from_cam(), PointsOf(kf), kf.frame_id}},
-      events);
+  points_.Submit(PointFinalCommand{WindowViews(), slot,
+                                   KeyframeFinalEvent{kf.id, segment_, kf.world_from_cam(),
+                                                      PointsOf(kf), kf.frame_id}},
+                 events);
 }
 
 std::vector<KeyframePoint> LocalMapper::PointsOf(const Keyframe& keyframe) const {

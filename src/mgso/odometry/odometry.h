@@ -59,7 +59,7 @@ struct BackEndStats {
   int skipped_point_traces = 0;
   int throttled_point_events = 0;
   double points_cpu_s = 0.0;  // CPU time of the densification's thread (after Finish)
-  double cpu_s = 0.0;             // CPU time of the back-end thread (known after Finish)
+  double cpu_s = 0.0;         // CPU time of the back-end thread (known after Finish)
   // The tracker waited for a keyframe's reference (wait_for_keyframe_flow_score).
   int stale_reference_waits = 0;
   double stale_reference_wait_s = 0.0;

@@ -94,45 +94,44 @@ void PointStage::Loop() {
 void PointStage::Run(PointCommand& command, std::int64_t behind,
                      std::vector<OdometryEvent>* events) {
   const bool throttle = realtime_ && behind > kThrottleBacklog;
-  std::visit(
-      Overloaded{
-          [&](PointFrameCommand& c) {
-            if (extension_ == nullptr) return;
-            if (realtime_ && behind > kTraceBacklog) {
-              skipped_traces_.fetch_add(1, std::memory_order_relaxed);
-              return;
-            }
-            ScopedTimer timer(timing_, "points_trace");
-            extension_->OnFrame(c.window, *c.frame, c.cam_from_world, c.brightness);
-          },
-          [&](PointKeyframeCommand& c) {
-            if (extension_ == nullptr) return;
-            ScopedTimer timer(timing_, "points_keyframe");
-            extension_->OnKeyframe(c.window, c.taken);
-          },
-          [&](PointEventCommand& c) {
-            if (extension_ != nullptr) {
-              const bool throttled = c.throttled || throttle;
-              if (throttled) throttled_events_.fetch_add(1, std::memory_order_relaxed);
-              extension_->SetThrottled(throttled);
-            }
-            Complete(c, events);
-          },
-          [&](PointFinalCommand& c) {
-            if (extension_ != nullptr) {
-              {
-                ScopedTimer timer(timing_, "points_finalize");
-                extension_->FinalizeKeyframe(c.window, c.slot);
-              }
-              ScopedTimer timer(timing_, "points_final");
-              extension_->AddPoints(c.window[static_cast<std::size_t>(c.slot)], true,
-                                    &c.event.points);
-              extension_->Forget(c.event.keyframe_id);
-            }
-            events->push_back(std::move(c.event));
-          },
-      },
-      command);
+  std::visit(Overloaded{
+                 [&](PointFrameCommand& c) {
+                   if (extension_ == nullptr) return;
+                   if (realtime_ && behind > kTraceBacklog) {
+                     skipped_traces_.fetch_add(1, std::memory_order_relaxed);
+                     return;
+                   }
+                   ScopedTimer timer(timing_, "points_trace");
+                   extension_->OnFrame(c.window, *c.frame, c.cam_from_world, c.brightness);
+                 },
+                 [&](PointKeyframeCommand& c) {
+                   if (extension_ == nullptr) return;
+                   ScopedTimer timer(timing_, "points_keyframe");
+                   extension_->OnKeyframe(c.window, c.taken);
+                 },
+                 [&](PointEventCommand& c) {
+                   if (extension_ != nullptr) {
+                     const bool throttled = c.throttled || throttle;
+                     if (throttled) throttled_events_.fetch_add(1, std::memory_order_relaxed);
+                     extension_->SetThrottled(throttled);
+                   }
+                   Complete(c, events);
+                 },
+                 [&](PointFinalCommand& c) {
+                   if (extension_ != nullptr) {
+                     {
+                       ScopedTimer timer(timing_, "points_finalize");
+                       extension_->FinalizeKeyframe(c.window, c.slot);
+                     }
+                     ScopedTimer timer(timing_, "points_final");
+                     extension_->AddPoints(c.window[static_cast<std::size_t>(c.slot)], true,
+                                           &c.event.points);
+                     extension_->Forget(c.event.keyframe_id);
+                   }
+                   events->push_back(std::move(c.event));
+                 },
+             },
+             command);
 }
 
 void PointStage::Complete(PointEventCommand& command, std::vector<OdometryEvent>* events) {

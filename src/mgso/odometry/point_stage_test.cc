@@ -35,8 +35,7 @@ class RecordingExtension final : public KeyframePointExtension {
                           std::to_string(window.size()));
   }
   void OnKeyframe(std::span<const KeyframeView> window, std::span<const Vec2f> taken) override {
-    Add("keyframe " + std::to_string(window.back().id) + " taken " +
-        std::to_string(taken.size()));
+    Add("keyframe " + std::to_string(window.back().id) + " taken " + std::to_string(taken.size()));
   }
   void FinalizeKeyframe(std::span<const KeyframeView> window, int slot) override {
     Add("finalize " + std::to_string(window[static_cast<std::size_t>(slot)].id));
@@ -134,10 +133,17 @@ TEST(PointStage, InlineRunsEachCommandAtOnceInOrder) {
   EXPECT_TRUE(std::holds_alternative<KeyframeEvent>(events[0]));
   EXPECT_TRUE(std::holds_alternative<WindowUpdateEvent>(events[1]));
   EXPECT_TRUE(std::holds_alternative<KeyframeFinalEvent>(events[2]));
-  const std::vector<std::string> expected = {
-      "keyframe 0 taken 1", "points 0",          "frame 101 window 1", "frame 102 window 1",
-      "frame 103 window 1", "keyframe 1 taken 2", "points 0 throttled", "points 1 throttled",
-      "finalize 0",         "final 0 throttled", "forget 0"};  // state persists; final ignores it
+  const std::vector<std::string> expected = {"keyframe 0 taken 1",
+                                             "points 0",
+                                             "frame 101 window 1",
+                                             "frame 102 window 1",
+                                             "frame 103 window 1",
+                                             "keyframe 1 taken 2",
+                                             "points 0 throttled",
+                                             "points 1 throttled",
+                                             "finalize 0",
+                                             "final 0 throttled",
+                                             "forget 0"};  // state persists; final ignores it
   EXPECT_EQ(log.calls, expected);
   // The event's own points first, the extension's after them.
   const auto points = PointsOf(events);

@@ -19,8 +19,7 @@ using std::chrono::duration;
 class ReaderTestDataset : public io::Dataset {
  public:
   explicit ReaderTestDataset(int frames, std::set<int> unreadable = {})
-      : source_(synth::testing::SmallSequence(frames, 64, 48),
-                synth::RenderCacheFromEnvironment()),
+      : source_(synth::testing::SmallSequence(frames, 64, 48), synth::RenderCacheFromEnvironment()),
         unreadable_(std::move(unreadable)) {
     for (int i = 0; i < frames; ++i) frames_.push_back(source_.ReadFrame(i));
   }
@@ -126,8 +125,8 @@ TEST(FrameReader, HeldClockReleasesOnDemandThenRestartsAtTheNextFrame) {
   FrameReader reader(dataset, config, settings, counts);
   std::vector<Delivered> delivered;
   reader.Run([&](TimedFrame timed) {
-    delivered.push_back({timed.frame->id, timed.frame->timestamp, timed.released, timed.on_demand,
-                         0});
+    delivered.push_back(
+        {timed.frame->id, timed.frame->timestamp, timed.released, timed.on_demand, 0});
     if (delivered.size() == 3) initializing = false;  // the third frame completes it
     return true;
   });
@@ -136,7 +135,8 @@ TEST(FrameReader, HeldClockReleasesOnDemandThenRestartsAtTheNextFrame) {
   for (int i = 3; i < 8; ++i) {
     EXPECT_FALSE(delivered[i].on_demand) << i;
     // Due times: exactly the timestamp offsets from frame 3 (to the clock's resolution).
-    const double due_offset = duration<double>(delivered[i].released - delivered[3].released).count();
+    const double due_offset =
+        duration<double>(delivered[i].released - delivered[3].released).count();
     EXPECT_NEAR(due_offset, delivered[i].timestamp - delivered[3].timestamp, 1e-6) << i;
   }
   EXPECT_GT(reader.held_s(), 0.0);  // from the first frame's release to the restart

@@ -184,7 +184,7 @@ struct SlamRunResult {
   double stream_s = 0.0;      // from the first frame's release to the last frame tracked
   bool interrupted = false;   // stopped by SlamRunOptions::stop
   double tracking_fps = 0.0;  // frames tracked per second of tracking-thread time
-  LatencySummary latency;  // every frame handed to the tracker
+  LatencySummary latency;     // every frame handed to the tracker
   std::vector<FrameLatency> frame_latencies;
   ThreadCpu cpu;
   LoadSheddingStats shedding;

@@ -19,8 +19,8 @@ struct ThreadPool::Impl {
 namespace {
 
 // oneTBB is not built with ThreadSanitizer, so its joins would look like races in the code
-// that runs on its workers: under TSan a pool's default size is one thread (everything
-// inline). Explicit sizes are kept.
+// that runs on its workers: under TSan every pool runs its work inline, whatever its size
+// (num_threads() still reports the size asked for; results do not depend on it).
 #if defined(__SANITIZE_THREAD__)
 constexpr bool kSanitizingThreads = true;
 #elif defined(__has_feature)
@@ -42,7 +42,7 @@ ThreadPool::ThreadPool(int num_threads) {
                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   }
   num_threads_ = num_threads;
-  if (num_threads_ > 1) impl_ = std::make_unique<Impl>(num_threads_);
+  if (num_threads_ > 1 && !kSanitizingThreads) impl_ = std::make_unique<Impl>(num_threads_);
 }
 
 ThreadPool::~ThreadPool() = default;

@@ -14,8 +14,8 @@ namespace mgso {
 
 class ThreadPool {
  public:
-  // num_threads <= 0 means one per hardware thread (one under ThreadSanitizer, which cannot
-  // see into oneTBB). With 1 everything runs inline.
+  // num_threads <= 0 means one per hardware thread. With 1 everything runs inline, and so
+  // under ThreadSanitizer whatever the size (it cannot see into oneTBB's joins).
   explicit ThreadPool(int num_threads = 0);
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;

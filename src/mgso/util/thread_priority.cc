@@ -1,10 +1,9 @@
 #include "mgso/util/thread_priority.h"
 
 #include <sched.h>
+#include <spdlog/spdlog.h>
 #include <sys/resource.h>
 #include <unistd.h>
-
-#include <spdlog/spdlog.h>
 
 namespace mgso {
 

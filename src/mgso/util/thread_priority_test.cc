@@ -1,12 +1,11 @@
 #include "mgso/util/thread_priority.h"
 
-#include <sched.h>
-#include <sys/resource.h>
-#include <unistd.h>
-
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 namespace mgso {
 namespace {
