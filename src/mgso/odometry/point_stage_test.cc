@@ -112,6 +112,18 @@ std::vector<std::vector<KeyframePoint>> PointsOf(const std::vector<OdometryEvent
   return out;
 }
 
+// The events a threaded stage posts (read after StopThread).
+struct Collected {
+  std::mutex mutex;
+  std::vector<OdometryEvent> events;
+  PointStage::Sink Sink() {
+    return [this](std::vector<OdometryEvent> out) {
+      std::lock_guard lock(mutex);
+      for (OdometryEvent& e : out) events.push_back(std::move(e));
+    };
+  }
+};
+
 bool SamePoints(const std::vector<std::vector<KeyframePoint>>& a,
                 const std::vector<std::vector<KeyframePoint>>& b) {
   if (a.size() != b.size()) return false;
@@ -162,14 +174,8 @@ TEST(PointStage, ThreadedOfflineMatchesInline) {
 
   RecordingExtension::Log log;
   PointStage stage(std::make_unique<RecordingExtension>(&log));
-  std::mutex mutex;
-  std::vector<OdometryEvent> events;
-  stage.StartThread(
-      [&](std::vector<OdometryEvent> out) {
-        std::lock_guard lock(mutex);
-        for (OdometryEvent& e : out) events.push_back(std::move(e));
-      },
-      /*realtime=*/false, "normal");
+  Collected collected;
+  stage.StartThread(collected.Sink(), /*realtime=*/false, "normal");
   std::vector<OdometryEvent> none;
   for (PointCommand& c : Script()) {
     stage.BeginStep();
@@ -179,8 +185,8 @@ TEST(PointStage, ThreadedOfflineMatchesInline) {
   stage.StopThread();
   EXPECT_EQ(stage.error(), nullptr);
   EXPECT_EQ(log.calls, inline_log.calls);
-  EXPECT_TRUE(SamePoints(PointsOf(events), PointsOf(inline_events)));
-  EXPECT_GE(stage.stats().cpu_s, 0.0);
+  EXPECT_TRUE(SamePoints(PointsOf(collected.events), PointsOf(inline_events)));
+  EXPECT_GT(stage.stats().cpu_s, 0.0);
   // Inline again after StopThread.
   std::vector<OdometryEvent> after;
   KeyframeFinalEvent final_event;
@@ -195,14 +201,8 @@ TEST(PointStage, RealTimeSkipsTracesWhenBehindButKeepsEveryEvent) {
   RecordingExtension::Log log;
   log.gate_open = false;  // the first trace blocks: the stage falls behind
   PointStage stage(std::make_unique<RecordingExtension>(&log));
-  std::mutex mutex;
-  std::vector<OdometryEvent> events;
-  stage.StartThread(
-      [&](std::vector<OdometryEvent> out) {
-        std::lock_guard lock(mutex);
-        for (OdometryEvent& e : out) events.push_back(std::move(e));
-      },
-      /*realtime=*/true, "normal");
+  Collected collected;
+  stage.StartThread(collected.Sink(), /*realtime=*/true, "normal");
   std::vector<OdometryEvent> none;
   const std::vector<KeyframeView> one = {View(0)};
   for (int f = 1; f <= 8; ++f) {
@@ -228,7 +228,7 @@ TEST(PointStage, RealTimeSkipsTracesWhenBehindButKeepsEveryEvent) {
   const PointStageStats stats = stage.stats();
   EXPECT_GE(stats.skipped_traces, 5);
   EXPECT_LE(stats.skipped_traces, 6);
-  ASSERT_EQ(events.size(), 1u);
+  ASSERT_EQ(collected.events.size(), 1u);
   EXPECT_EQ(log.calls.back(), "points 0");  // one step behind: not throttled
 }
 
