@@ -68,9 +68,9 @@ struct BackEndStats {
 class Odometry {
  public:
   // threaded: the window optimization runs in its own thread and hands new tracking
-  // references over without the tracker waiting (except for the first reference of a
-  // segment); otherwise everything runs inside AddFrame, in order, and results repeat bit
-  // for bit.
+  // references over without the tracker waiting, and the extension runs on a thread of its
+  // own after it (point_stage.h); otherwise everything runs inside AddFrame, in order, and
+  // results repeat bit for bit.
   // `extension` (optional): MGSO's densification of the keyframes' point clouds, owned by
   // the mapper (see KeyframePointExtension); it does not change the trajectory.
   // `realtime` (threaded only): frames arrive at the camera's rate, and the back end

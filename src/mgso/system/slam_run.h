@@ -12,9 +12,12 @@
 //             newest keyframe, the keyframe decision, initialization; the load-shedding
 //             level (load_shedding.h); posts events to the mapper without ever waiting.
 //   back end  the odometry's window (odometry::Odometry, threaded): candidate tracing,
-//             keyframes, window optimization, activation, marginalization, then the MGSO
-//             densification; catches up as DSO does (only the newest frame becomes a
-//             keyframe) and hands each new tracking reference over as soon as it exists.
+//             keyframes, window optimization, activation, marginalization; catches up as
+//             DSO does (only the newest frame becomes a keyframe) and hands each new
+//             tracking reference over as soon as it exists.
+//   densify   the MGSO densification after the back end's work (odometry::PointStage, at
+//             odometry.point_thread_priority): completes the keyframe events in order and
+//             sheds its own load when behind.
 //   mapping   the mapping::Mapper at the lowest scheduling class (run.mapper_priority):
 //             takes the events that arrived and trains one iteration at a time in between;
 //             pauses while the system sheds load.

@@ -139,6 +139,17 @@ TEST(RunSlam, ThreadedRealTimeCatchesUpAndKeepsTheTrajectoryConsistent) {
             result.frames_read);
   EXPECT_GT(result.cpu.tracking_s, 0.0);
   EXPECT_GT(result.cpu.reader_s, 0.0);
+
+  // Playback (run.preload, run.hold_clock_while_initializing): every frame decoded before
+  // the clock started, and the first segment's initialization on a held clock: its frames
+  // were released on demand, the first of them before any paced one.
+  EXPECT_EQ(result.preloaded_frames, 90);
+  ASSERT_EQ(static_cast<int>(result.frame_latencies.size()), result.frames_tracked_in);
+  EXPECT_TRUE(result.frame_latencies.front().on_demand);
+  EXPECT_GT(result.clock_held_s, 0.0);
+  for (std::size_t i = 1; i < result.frame_latencies.size(); ++i) {
+    EXPECT_GT(result.frame_latencies[i].frame_id, result.frame_latencies[i - 1].frame_id);
+  }
 }
 
 }  // namespace

@@ -112,7 +112,7 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
         if (!parts.options.realtime) return frames.Push(std::move(frame));
         if (frame.on_demand) {
           // The clock is held: the frame is due once the tracker has taken the last one.
-          while (frames.size() > 0 && !frames.closed()) std::this_thread::sleep_for(1ms);
+          if (!frames.WaitUntilEmpty()) return false;
           frame.released = SteadyClock::now();
           return frames.Push(std::move(frame));
         }

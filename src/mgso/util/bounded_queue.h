@@ -81,6 +81,14 @@ class BoundedQueue {
   }
 
   // Blocks until an item is available; std::nullopt once closed and drained.
+  // Waits until every item pushed so far has been taken; false when closed. For a single
+  // producer that hands over one item at a time, on demand.
+  bool WaitUntilEmpty() {
+    std::unique_lock lock(mutex_);
+    not_full_.wait(lock, [&] { return closed_ || items_.empty(); });
+    return !closed_;
+  }
+
   std::optional<T> Pop() {
     std::unique_lock lock(mutex_);
     not_empty_.wait(lock, [&] { return closed_ || !items_.empty(); });
@@ -124,8 +132,14 @@ class BoundedQueue {
     if (items_.empty()) return std::nullopt;
     std::optional<T> value(std::move(items_.front()));
     items_.pop_front();
+    const bool empty = items_.empty();
     lock.unlock();
-    not_full_.notify_one();
+    // A WaitUntilEmpty waiter and a Push waiter may both wait on not_full_.
+    if (empty) {
+      not_full_.notify_all();
+    } else {
+      not_full_.notify_one();
+    }
     return value;
   }
 

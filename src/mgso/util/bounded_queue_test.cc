@@ -81,6 +81,29 @@ TEST(BoundedQueue, CloseWakesBlockedProducer) {
   EXPECT_FALSE(result.load());
 }
 
+TEST(BoundedQueue, WaitUntilEmptyReturnsOnceEverythingIsTakenOrClosed) {
+  BoundedQueue<int> q(4);
+  EXPECT_TRUE(q.WaitUntilEmpty());  // empty already
+  ASSERT_TRUE(q.Push(1));
+  ASSERT_TRUE(q.Push(2));
+  std::atomic<bool> returned{false};
+  std::thread waiter([&] {
+    EXPECT_TRUE(q.WaitUntilEmpty());
+    returned = true;
+  });
+  EXPECT_EQ(q.Pop(), 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(returned.load());  // one item still waits
+  EXPECT_EQ(q.Pop(), 2);
+  waiter.join();
+  EXPECT_TRUE(returned.load());
+
+  ASSERT_TRUE(q.Push(3));
+  std::thread closed_waiter([&] { EXPECT_FALSE(q.WaitUntilEmpty()); });
+  q.Close();
+  closed_waiter.join();
+}
+
 TEST(BoundedQueue, PopForTimesOut) {
   BoundedQueue<int> queue(1);
   EXPECT_EQ(queue.PopFor(std::chrono::milliseconds(5)), std::nullopt);
