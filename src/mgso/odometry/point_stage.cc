@@ -51,6 +51,7 @@ void PointStage::StartThread(Sink sink, bool realtime, const std::string& priori
   if (extension_ == nullptr || queue_ != nullptr) return;
   sink_ = std::move(sink);
   realtime_ = realtime;
+  stopping_.store(false, std::memory_order_relaxed);
   queue_ = std::make_unique<BoundedQueue<Queued>>(kQueueCapacity);
   thread_ = std::thread([this, priority] {
     SetThisThreadsPriority(priority);
@@ -60,8 +61,23 @@ void PointStage::StartThread(Sink sink, bool realtime, const std::string& priori
 
 void PointStage::StopThread() {
   if (queue_ == nullptr) return;
+  // The thread stops after its current command and the caller runs what is left: at a low
+  // scheduling class the thread may get almost no CPU (SCHED_IDLE behind another process's
+  // busy core), and the stream's end must not wait for it.
+  stopping_.store(true, std::memory_order_relaxed);
   queue_->Close();
   if (thread_.joinable()) thread_.join();
+  if (error_ == nullptr) {
+    try {
+      std::vector<OdometryEvent> events;
+      while (std::optional<Queued> queued = queue_->TryPop()) {
+        Run(queued->command, steps_.load(std::memory_order_relaxed) - queued->step, &events);
+      }
+      if (!events.empty()) sink_(std::move(events));
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+  }
   queue_.reset();
   sink_ = nullptr;
 }
@@ -76,7 +92,9 @@ PointStageStats PointStage::stats() const {
 void PointStage::Loop() {
   try {
     std::vector<OdometryEvent> events;
-    while (std::optional<Queued> queued = queue_->Pop()) {
+    while (!stopping_.load(std::memory_order_relaxed)) {
+      std::optional<Queued> queued = queue_->Pop();
+      if (!queued) break;
       Run(queued->command, steps_.load(std::memory_order_relaxed) - queued->step, &events);
       done_step_.store(queued->step, std::memory_order_relaxed);
       if (!events.empty()) {

@@ -100,8 +100,9 @@ class PointStage {
   // `realtime`: shed load when behind (see above). `priority`: the thread's scheduling
   // class (util/thread_priority.h).
   void StartThread(Sink sink, bool realtime, const std::string& priority);
-  // Runs what is queued, joins the thread; inline again afterwards. Never throws: an error
-  // of the thread is kept for error().
+  // Stops the thread after its current command and runs what is still queued on the
+  // caller's thread (the sink gets it); inline again afterwards. Never throws: an error is
+  // kept for error().
   void StopThread();
   std::exception_ptr error() const;
 
@@ -126,6 +127,7 @@ class PointStage {
   std::unique_ptr<BoundedQueue<Queued>> queue_;  // threaded only
   std::atomic<std::int64_t> steps_{0};           // BeginStep calls
   std::atomic<std::int64_t> done_step_{0};       // step of the last command the thread ran
+  std::atomic<bool> stopping_{false};            // StopThread: the caller runs the rest
   std::thread thread_;
   std::exception_ptr error_;  // set by the thread before it closes the queue
   std::atomic<int> skipped_traces_{0};
