@@ -5,6 +5,7 @@
 
 #include <Eigen/SVD>
 
+#include "mgso/odometry/window_accumulator.h"
 #include "mgso/odometry/window_residual.h"
 #include "mgso/util/error.h"
 
@@ -41,34 +42,6 @@ int IndexOfKeyframe(const std::vector<Keyframe*>& window, int id) {
   return -1;
 }
 
-// Accumulates one residual's linearization into the frames' system and the point's rows.
-void Accumulate(const ResidualLinearization& lin, int host, int target, Eigen::MatrixXd* H,
-                Eigen::VectorXd* b, PointSystem* point) {
-  const Eigen::Matrix<double, 17, 17> JtJ = lin.J.transpose() * lin.J;
-  const Eigen::Matrix<double, 17, 1> Jtr = lin.J.transpose() * lin.r;
-  const int h = kFrameDim * host;
-  const int t = kFrameDim * target;
-  H->block<8, 8>(h, h) += JtJ.block<8, 8>(0, 0);
-  H->block<8, 8>(h, t) += JtJ.block<8, 8>(0, 8);
-  H->block<8, 8>(t, h) += JtJ.block<8, 8>(8, 0);
-  H->block<8, 8>(t, t) += JtJ.block<8, 8>(8, 8);
-  b->segment<8>(h) += Jtr.segment<8>(0);
-  b->segment<8>(t) += Jtr.segment<8>(8);
-  point->H_dd += JtJ(16, 16);
-  point->b_d += Jtr[16];
-  auto add = [&](int frame, const Vec8d& column) {
-    for (auto& [f, h_fd] : point->H_fd) {
-      if (f == frame) {
-        h_fd += column;
-        return;
-      }
-    }
-    point->H_fd.emplace_back(frame, column);
-  };
-  add(host, JtJ.block<8, 1>(0, 16));
-  add(target, JtJ.block<8, 1>(8, 16));
-}
-
 }  // namespace
 
 WindowOptimizer::WindowOptimizer(const Options& options, PhotometricMode mode)
@@ -97,25 +70,38 @@ void WindowOptimizer::BuildSystem(const std::vector<Keyframe*>& window,
     }
   }
   ResidualLinearization lin;
+  WindowAccumulator accumulator(n);
+  std::vector<PointSystem> systems;
   for (int h = 0; h < n; ++h) {
     Keyframe& host = *window[h];
-    for (ActivePoint& point : host.points) {
-      PointSystem system;
-      for (PointResidual& residual : point.residuals) {
-        const int t = IndexOfKeyframe(window, residual.target);
-        if (t < 0) continue;
-        residual.state =
-            EvaluateResidual(point, host, *window[t], pairs[h * n + t], camera, &residual, &lin);
-        if (residual.state != ResidualState::kIn) continue;
-        Accumulate(lin, h, t, H, b, &system);
-        total_energy += static_cast<double>(residual.energy);
-        ++count;
+    systems.assign(host.points.size(), PointSystem{});
+    // One target at a time: the host's points, in their order, land near each other in the
+    // target, so its image rows stay in cache (all targets at once missed it half the time).
+    for (int t = 0; t < n; ++t) {
+      if (t == h) continue;
+      const int target_id = window[t]->id;
+      const PairPrecalc& pair = pairs[h * n + t];
+      for (std::size_t i = 0; i < host.points.size(); ++i) {
+        ActivePoint& point = host.points[i];
+        for (PointResidual& residual : point.residuals) {
+          if (residual.target != target_id) continue;
+          residual.state =
+              EvaluateResidual(point, host, *window[t], pair, camera, &residual, &lin);
+          if (residual.state != ResidualState::kIn) continue;
+          accumulator.Add(lin, pair, h, t, &systems[i]);
+          total_energy += static_cast<double>(residual.energy);
+          ++count;
+        }
       }
-      point.idepth_hessian = static_cast<float>(system.H_dd);
-      system.H_dd += static_cast<double>(point.depth_prior);
+    }
+    for (std::size_t i = 0; i < host.points.size(); ++i) {
+      PointSystem& system = systems[i];
+      host.points[i].idepth_hessian = static_cast<float>(system.H_dd);
+      system.H_dd += static_cast<double>(host.points[i].depth_prior);
       if (points_out != nullptr) points_out->push_back(std::move(system));
     }
   }
+  accumulator.AddTo(H, b);
 
   // Priors: affine (per photometric mode, towards a = b = 0), the gauge of the segment's
   // first keyframe (pinned at its linearization point), and the marginalization prior
@@ -316,28 +302,35 @@ void WindowOptimizer::MarginalizePoints(const std::vector<Keyframe*>& window,
   const PinholeCamera& camera = window.front()->frame->pyramid.cameras[0];
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kFrameDim * n, kFrameDim * n);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(kFrameDim * n);
+  // Σ_p (data_p − Schur_p): the data terms summed per pair, each point's complement taken
+  // from its own rows.
+  std::vector<PairPrecalc> pairs(static_cast<std::size_t>(n) * n);
+  std::vector<bool> have_pair(pairs.size(), false);
   ResidualLinearization lin;
+  WindowAccumulator accumulator(n);
   for (const auto& [h, index] : points) {
     const Keyframe& host = *window[h];
     ActivePoint point = host.points[index];
     PointSystem system;
-    Eigen::MatrixXd H_point = Eigen::MatrixXd::Zero(kFrameDim * n, kFrameDim * n);
-    Eigen::VectorXd b_point = Eigen::VectorXd::Zero(kFrameDim * n);
     for (PointResidual& residual : point.residuals) {
       const int t = IndexOfKeyframe(window, residual.target);
       if (t < 0) continue;
-      const PairPrecalc pair = MakePairPrecalc(host, *window[t], camera);
+      const std::size_t k = static_cast<std::size_t>(h) * n + t;
+      if (!have_pair[k]) {
+        pairs[k] = MakePairPrecalc(host, *window[t], camera);
+        have_pair[k] = true;
+      }
+      const PairPrecalc& pair = pairs[k];
       if (EvaluateResidual(point, host, *window[t], pair, camera, &residual, &lin) !=
           ResidualState::kIn) {
         continue;
       }
-      Accumulate(lin, h, t, &H_point, &b_point, &system);
+      accumulator.Add(lin, pair, h, t, &system);
     }
     system.H_dd += static_cast<double>(point.depth_prior);
-    SubtractPointSchurComplement(system, &H_point, &b_point);
-    H += H_point;
-    b += b_point;
+    SubtractPointSchurComplement(system, &H, &b);
   }
+  accumulator.AddTo(&H, &b);
   // The prior is linearized at the linearization points: at the current state δ its gradient
   // must equal b, so store b − H δ.
   Eigen::VectorXd delta(kFrameDim * n);

@@ -195,7 +195,7 @@ TEST(WindowResidual, JacobianMatchesFiniteDifferences) {
       step[c] = 1e-2;
       numeric.col(c) = (evaluate(step) - evaluate(-step)) / 2e-2;
     }
-    const Eigen::MatrixXd& analytic = lin.J;
+    const Eigen::MatrixXd analytic = DenseJacobian(lin, pair);
     for (int c : {6, 7, 14, 15}) {
       EXPECT_LT((numeric.col(c) - analytic.col(c)).norm(), 2e-3 * (1 + analytic.col(c).norm()))
           << "column " << c;

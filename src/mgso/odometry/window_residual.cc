@@ -47,8 +47,6 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
 
   // Geometric Jacobians of the centre pixel at the linearization points, shared by the
   // pattern (DSO): d pixel / d (relative pose) and d pixel / d ρ.
-  Eigen::Matrix<double, 2, 6> d_pixel_d_pose;
-  Eigen::Vector2d d_pixel_d_idepth;
   if (lin != nullptr) {
     const Vec3d q = pair.R_fej * camera.Unproject(Vec2d(point.u, point.v)) +
                     pair.t_fej * static_cast<double>(idepth);
@@ -58,9 +56,9 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
     const double rho = static_cast<double>(idepth) * inv_z;
     const double fx = camera.fx;
     const double fy = camera.fy;
-    d_pixel_d_pose << fx * rho, 0, -fx * rho * u, -fx * u * v, fx * (1 + u * u), -fx * v,  //
+    lin->d_pixel_d_pose << fx * rho, 0, -fx * rho * u, -fx * u * v, fx * (1 + u * u), -fx * v,  //
         0, fy * rho, -fy * rho * v, -fy * (1 + v * v), fy * u * v, fy * u;
-    d_pixel_d_idepth << fx * inv_z * (pair.t_fej.x() - pair.t_fej.z() * u),
+    lin->d_pixel_d_idepth << fx * inv_z * (pair.t_fej.x() - pair.t_fej.z() * u),
         fy * inv_z * (pair.t_fej.y() - pair.t_fej.z() * v);
   }
 
@@ -85,20 +83,11 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
     const float s = (hw < 1.0f ? std::sqrt(hw) : 1.0f) * w;
     weighted_gradient += s * s * (hit[1] * hit[1] + hit[2] * hit[2]);
     if (lin != nullptr) {
-      lin->r[j] = static_cast<double>(s * r);
       lin->weight[j] = static_cast<double>(s);
-      const Eigen::RowVector2d g(static_cast<double>(s * hit[1]), static_cast<double>(s * hit[2]));
-      const Eigen::Matrix<double, 1, 6> j_rel = g * d_pixel_d_pose;
-      lin->J.block<1, 6>(j, 0) = j_rel * pair.minus_adjoint_fej;
-      lin->J.block<1, 6>(j, 8) = j_rel;
-      // r = I_t − a_ht (I_h − b_h) − b_t with a_ht = e^{a_t − a_h} t_t/t_h.
-      const double c = static_cast<double>(point.color[j]) - pair.b_host_fej;
-      const double sd = s;
-      lin->J(j, 6) = sd * pair.a_rel_fej * c;    // ∂/∂a_h
-      lin->J(j, 7) = sd * pair.a_rel_fej;        // ∂/∂b_h
-      lin->J(j, 14) = -sd * pair.a_rel_fej * c;  // ∂/∂a_t
-      lin->J(j, 15) = -sd;                       // ∂/∂b_t
-      lin->J(j, 16) = g.dot(d_pixel_d_idepth);
+      lin->r[j] = static_cast<double>(s * r);
+      lin->gradient(j, 0) = static_cast<double>(s * hit[1]);
+      lin->gradient(j, 1) = static_cast<double>(s * hit[2]);
+      lin->alpha[j] = static_cast<double>(s) * (static_cast<double>(point.color[j]) - pair.b_host_fej);
     }
   }
   residual->energy = energy;
@@ -107,6 +96,25 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
     return ResidualState::kOutlier;
   }
   return ResidualState::kIn;
+}
+
+
+Eigen::Matrix<double, kPatternSize, kResidualColumns> DenseJacobian(
+    const ResidualLinearization& lin, const PairPrecalc& pair) {
+  Eigen::Matrix<double, kPatternSize, kResidualColumns> J;
+  for (int j = 0; j < kPatternSize; ++j) {
+    const Eigen::RowVector2d g = lin.gradient.row(j);
+    const Eigen::Matrix<double, 1, 6> j_rel = g * lin.d_pixel_d_pose;
+    J.block<1, 6>(j, 0) = j_rel * pair.minus_adjoint_fej;
+    J.block<1, 6>(j, 8) = j_rel;
+    // r = I_t − a_ht (I_h − b_h) − b_t with a_ht = e^{a_t − a_h} t_t/t_h.
+    J(j, 6) = pair.a_rel_fej * lin.alpha[j];     // ∂/∂a_h
+    J(j, 7) = pair.a_rel_fej * lin.weight[j];    // ∂/∂b_h
+    J(j, 14) = -pair.a_rel_fej * lin.alpha[j];   // ∂/∂a_t
+    J(j, 15) = -lin.weight[j];                   // ∂/∂b_t
+    J(j, 16) = g.dot(lin.d_pixel_d_idepth);
+  }
+  return J;
 }
 
 }  // namespace mgso::odometry

@@ -30,15 +30,32 @@ struct PairPrecalc {
 PairPrecalc MakePairPrecalc(const Keyframe& host, const Keyframe& target,
                             const PinholeCamera& camera);
 
-// Columns: host pose (6), host a, b, target pose (6), target a, b, inverse depth.
+// Columns of the dense Jacobian: host pose (6), host a, b, target pose (6), target a, b,
+// inverse depth.
 inline constexpr int kResidualColumns = 17;
+
+// A residual's linearization in the compact form the accumulation needs (see
+// window_accumulator.h): per pattern pixel the weighted residual, the IRLS weight, the
+// weighted image gradient and the weighted host intensity; shared by the pattern, the
+// centre pixel's warp Jacobian at the linearization points. DenseJacobian expands it.
 struct ResidualLinearization {
-  Eigen::Matrix<double, kPatternSize, 1> r;                 // weighted residuals
-  Eigen::Matrix<double, kPatternSize, kResidualColumns> J;  // weighted Jacobian
-  // The IRLS weight of each pattern pixel (√Huber · gradient weight): r and J are the raw
-  // residual and its Jacobian times it, the weight itself held constant (Gauss-Newton).
+  // The IRLS weight of each pattern pixel (√Huber · gradient weight): r and every
+  // Jacobian row carry it, the weight itself held constant (Gauss-Newton).
   Eigen::Matrix<double, kPatternSize, 1> weight;
+  Eigen::Matrix<double, kPatternSize, 1> r;         // s_j · r_j
+  Eigen::Matrix<double, kPatternSize, 2> gradient;  // s_j · ∇I_t at the pattern pixel
+  // α_j = s_j · (I_h(p_j) − b_h) with b_h at the linearization point: ∂r_j/∂a_h = a_ht·α_j.
+  Eigen::Matrix<double, kPatternSize, 1> alpha;
+  Eigen::Matrix<double, 2, 6> d_pixel_d_pose;  // centre pixel / relative pose (FEJ)
+  Eigen::Vector2d d_pixel_d_idepth;            // centre pixel / ρ (FEJ)
 };
+
+// The full weighted 8×17 Jacobian of the residual (columns above):
+//   host pose = g_j D (−Adj(T_th)),  target pose = g_j D,  depth = g_j D_ρ,
+//   host a, b = a_ht α_j, a_ht s_j,  target a, b = −a_ht α_j, −s_j,
+// with g_j the weighted gradient and D, D_ρ the warp Jacobians.
+Eigen::Matrix<double, kPatternSize, kResidualColumns> DenseJacobian(
+    const ResidualLinearization& lin, const PairPrecalc& pair);
 
 // Evaluates the residual (energy and centre projection into `residual`) and, when `lin` is
 // given, its linearization. Returns kOob when a pattern pixel leaves the target image,
