@@ -71,33 +71,22 @@ void WindowOptimizer::BuildSystem(const std::vector<Keyframe*>& window,
   }
   ResidualLinearization lin;
   WindowAccumulator accumulator(n);
-  std::vector<PointSystem> systems;
   for (int h = 0; h < n; ++h) {
     Keyframe& host = *window[h];
-    systems.assign(host.points.size(), PointSystem{});
-    // One target at a time: the host's points, in their order, land near each other in the
-    // target, so its image rows stay in cache (all targets at once missed it half the time).
-    for (int t = 0; t < n; ++t) {
-      if (t == h) continue;
-      const int target_id = window[t]->id;
-      const PairPrecalc& pair = pairs[h * n + t];
-      for (std::size_t i = 0; i < host.points.size(); ++i) {
-        ActivePoint& point = host.points[i];
-        for (PointResidual& residual : point.residuals) {
-          if (residual.target != target_id) continue;
-          residual.state =
-              EvaluateResidual(point, host, *window[t], pair, camera, &residual, &lin);
-          if (residual.state != ResidualState::kIn) continue;
-          accumulator.Add(lin, pair, h, t, &systems[i]);
-          total_energy += static_cast<double>(residual.energy);
-          ++count;
-        }
+    for (ActivePoint& point : host.points) {
+      PointSystem system;
+      for (PointResidual& residual : point.residuals) {
+        const int t = IndexOfKeyframe(window, residual.target);
+        if (t < 0) continue;
+        const PairPrecalc& pair = pairs[h * n + t];
+        residual.state = EvaluateResidual(point, host, *window[t], pair, camera, &residual, &lin);
+        if (residual.state != ResidualState::kIn) continue;
+        accumulator.Add(lin, pair, h, t, &system);
+        total_energy += static_cast<double>(residual.energy);
+        ++count;
       }
-    }
-    for (std::size_t i = 0; i < host.points.size(); ++i) {
-      PointSystem& system = systems[i];
-      host.points[i].idepth_hessian = static_cast<float>(system.H_dd);
-      system.H_dd += static_cast<double>(host.points[i].depth_prior);
+      point.idepth_hessian = static_cast<float>(system.H_dd);
+      system.H_dd += static_cast<double>(point.depth_prior);
       if (points_out != nullptr) points_out->push_back(std::move(system));
     }
   }
