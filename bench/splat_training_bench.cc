@@ -6,11 +6,12 @@
 // measured on this machine kind (../shared/reference/gaussian_splatting.md §3: 54 / 165 /
 // 490 ms per iteration at the three sizes with 5k Gaussians).
 //
-//   build/bin/mgso_splat_training_bench [--quick]
+//   build/bin/mgso_splat_training_bench [--quick | --one WIDTH HEIGHT GAUSSIANS]
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -116,6 +117,18 @@ Row Measure(int width, int height, int n, int repetitions) {
 }
 
 int Main(int argc, char** argv) {
+  // --one W H N: one configuration, e.g. for a profiler.
+  if (argc == 5 && std::strcmp(argv[1], "--one") == 0) {
+    const int width = std::atoi(argv[2]), height = std::atoi(argv[3]), n = std::atoi(argv[4]);
+    if (width <= 0 || height <= 0 || n <= 0) {
+      std::fprintf(stderr, "usage: %s --one WIDTH HEIGHT GAUSSIANS\n", argv[0]);
+      return 2;
+    }
+    const Row row = Measure(width, height, n, 30);
+    std::printf("%dx%d, %d Gaussians: forward %.2f ms, backward %.2f ms, iteration %.2f ms\n",
+                width, height, n, row.forward_ms, row.backward_ms, row.iteration_ms);
+    return 0;
+  }
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   struct Size {
     int width, height;

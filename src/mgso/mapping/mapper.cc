@@ -65,9 +65,21 @@ PinholeCamera ValidatedCamera(const PinholeCamera& camera, const MapperOptions& 
   return camera;
 }
 
-// The evaluation and seeding renderer needs no depth image.
+// The evaluation renderer needs no depth image.
 splat::RenderOptions ColourAndAlphaOnly(splat::RenderOptions options) {
   options.raster.render_depth = false;
+  return options;
+}
+
+// The seeding test only asks whether a pixel's alpha reaches the threshold, so its render
+// stops compositing a pixel once it has (a fraction of the Gaussians on a mapped surface):
+// T < 1 − threshold, nudged down so that the alpha it leaves is above the threshold in float.
+splat::RenderOptions SeedingTestOnly(splat::RenderOptions options, double alpha_threshold) {
+  options = ColourAndAlphaOnly(options);
+  if (alpha_threshold < 1.0) {
+    options.raster.saturation_transmittance =
+        static_cast<float>((1.0 - alpha_threshold) * (1.0 - 1e-6));
+  }
   return options;
 }
 
@@ -95,7 +107,8 @@ Mapper::Mapper(MapperOptions options, PinholeCamera camera)
     : options_(Validated(std::move(options))),
       camera_(ValidatedCamera(camera, options_)),
       seeder_(options_.seeding, camera_),
-      renderer_(ColourAndAlphaOnly(options_.trainer.render)) {
+      renderer_(ColourAndAlphaOnly(options_.trainer.render)),
+      seed_renderer_(SeedingTestOnly(options_.trainer.render, options_.seeding.alpha_threshold)) {
   stats_.iterations_per_level.assign(
       static_cast<std::size_t>(options_.pyramid.num_sub_levels()) + 1, 0);
   empty_map_.sh_degree = options_.seeding.gaussians.sh_degree;
@@ -233,7 +246,7 @@ void Mapper::SeedKeyframe(Segment& segment, Keyframe& keyframe,
                           const std::vector<odometry::KeyframePoint>& points, SeedPass pass) {
   if (keyframe.final) return;
   SeedPassResult result = seeder_.Seed(segment.map(), keyframe.world_from_cam, points, pass,
-                                       &keyframe.seed_mask, &renderer_);
+                                       &keyframe.seed_mask, &seed_renderer_);
   const SeedPassStats& pass_stats = result.stats;
   if (!pass_stats.ran) {
     if (pass_stats.candidates > 0) ++stats_.seeding_skipped;
@@ -309,6 +322,7 @@ const float* Mapper::Target(const Keyframe& keyframe, int level) {
 void Mapper::SetRenderThreads(int n) {
   options_.trainer.render.num_threads = n;
   renderer_.SetNumThreads(n);
+  seed_renderer_.SetNumThreads(n);
   for (auto& [id, segment] : segments_) {
     if (segment->trainer) segment->trainer->renderer().SetNumThreads(n);
   }

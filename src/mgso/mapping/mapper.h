@@ -162,7 +162,8 @@ class Mapper {
   MapperOptions options_;
   PinholeCamera camera_;
   Seeder seeder_;
-  splat::Renderer renderer_;  // alpha for seeding, evaluation renders
+  splat::Renderer renderer_;       // evaluation renders
+  splat::Renderer seed_renderer_;  // the seeding test's alpha (stops once it is reached)
   std::map<int, std::unique_ptr<Segment>> segments_;
   int current_segment_ = -1;
   int iterations_ = 0;

@@ -15,6 +15,11 @@ struct RasterOptions {
   float max_alpha = 0.99f;
   float min_alpha = 1.0f / 255.0f;
   float min_transmittance = 1e-4f;
+  // A pixel also stops once T has fallen below this (after adding the Gaussian that took
+  // it there). 0: never (a full render). For renders that only ask whether the alpha
+  // reaches 1 − saturation_transmittance (the mapper's seeding test): the alpha is exact
+  // below that and at least that elsewhere, and a saturated tile ends early.
+  float saturation_transmittance = 0.0f;
   int num_threads = 0;  // 0: one per hardware thread
 };
 

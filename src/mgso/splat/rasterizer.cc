@@ -306,12 +306,13 @@ class ForwardTile {
         const F t_next = t * (1.0f - pa.alpha);
         const I stop = pa.valid & (t_next < o.min_transmittance);
         const I add = pa.valid & ~stop;
+        const I saturated = add & (t_next < o.saturation_transmittance);
         const F w = Select(add, pa.alpha * t, Splat<F>(0.0f));
         Store(r_ + at, Load<F>(r_ + at) + w * rec.rgb[0]);
         Store(g_ + at, Load<F>(g_ + at) + w * rec.rgb[1]);
         Store(b_ + at, Load<F>(b_ + at) + w * rec.rgb[2]);
         Store(d_ + at, Load<F>(d_ + at) + w * rec.depth);
-        Store(t_ + at, Select(add, t_next, Select(stop, -t, t)));
+        Store(t_ + at, Select(saturated, -t_next, Select(add, t_next, Select(stop, -t, t))));
         Store(last_ + at, Select(add, position, Load<I>(last_ + at)));
       }
     }
@@ -475,6 +476,8 @@ Rasterizer::Rasterizer(RasterOptions options)
           "splat.raster.min_alpha", "must be in [0, max_alpha]");
   Require(options_.min_transmittance >= 0.0f && options_.min_transmittance < 1.0f,
           "splat.raster.min_transmittance", "must be in [0, 1)");
+  Require(options_.saturation_transmittance >= 0.0f && options_.saturation_transmittance < 1.0f,
+          "splat.raster.saturation_transmittance", "must be in [0, 1)");
 }
 
 Rasterizer::~Rasterizer() = default;

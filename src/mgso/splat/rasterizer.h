@@ -9,7 +9,8 @@
 //   a float rounding just above 0 next to the mean must not drop the pixel);
 //   G = FastExp(power),  α = min(max_alpha, o·G);  skip if α < min_alpha;
 //   T' = T(1 − α);  if T' < min_transmittance stop (this Gaussian is not added);
-//   C += α T c,  D += α T z,  T = T'.
+//   C += α T c,  D += α T z,  T = T';  if T < saturation_transmittance stop (an option for
+//   alpha tests; 0 by default).
 // Outputs: colour C + T·background, depth D, alpha 1 − T, final T, and n_contrib = position
 // in the tile list of the last Gaussian added, + 1.
 //

@@ -472,6 +472,42 @@ TEST(Rasterizer, StopsBeforeTheTransmittanceRunsOut) {
   EXPECT_NEAR(out.color[3 * p], 0.99 * 0.1 + 0.01 * 0.99 * 0.2 + 1e-4 * 0.2, 1e-6);
 }
 
+// With a saturation transmittance the render answers "does the alpha reach 1 − s?" exactly:
+// where the full render's alpha is below 1 − s both agree, elsewhere both are at least 1 − s;
+// and the fast rasterizer matches the reference with the same option.
+TEST(Rasterizer, SaturationStopsOnceTheAlphaIsReached) {
+  const ProjectedGaussians g = RandomScene(64, 48, 400, 21);
+  RasterOptions full_options = TestOptions(2);
+  RasterOptions options = full_options;
+  options.saturation_transmittance = 0.7f;
+  Rasterizer full(full_options), saturating(options);
+  RenderOutput full_out, out;
+  full.Forward(g, &full_out);
+  saturating.Forward(g, &out);
+  const ReferenceRender ref = ReferenceRasterize(g, options);
+  int below = 0, reached = 0, fewer = 0;
+  for (std::size_t p = 0; p < out.alpha.size(); ++p) {
+    if (ref.margin[p] < kMinMargin) continue;
+    ASSERT_NEAR(out.alpha[p], ref.alpha[p], 2e-5) << "pixel " << p;
+    ASSERT_EQ(out.num_contributors[p] > 0, ref.last_contributor[p] >= 0);
+    if (full_out.alpha[p] < 0.3f - 1e-5f) {
+      ++below;
+      EXPECT_NEAR(out.alpha[p], full_out.alpha[p], 1e-6) << "pixel " << p;
+      EXPECT_EQ(out.num_contributors[p], full_out.num_contributors[p]);
+    } else if (full_out.alpha[p] > 0.3f + 1e-5f) {
+      ++reached;
+      EXPECT_GT(out.alpha[p], 0.3f) << "pixel " << p;
+      EXPECT_LE(out.alpha[p], full_out.alpha[p] + 1e-6f);
+      fewer += out.num_contributors[p] < full_out.num_contributors[p];
+    }
+  }
+  EXPECT_GT(below, 100);
+  EXPECT_GT(reached, 100);
+  EXPECT_GT(fewer, reached / 2) << "saturated pixels should stop before the full render does";
+  options.saturation_transmittance = 1.0f;
+  EXPECT_THROW(Rasterizer{options}, InputError);
+}
+
 TEST(Rasterizer, WithoutDepthTheDepthImageIsEmptyAndIgnored) {
   const ProjectedGaussians g = RandomScene(40, 30, 80, 5);
   RasterOptions o = TestOptions(2);

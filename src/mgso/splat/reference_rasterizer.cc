@@ -109,6 +109,11 @@ PixelResult CompositePixel(const ProjectedGaussians& g, const Scene& d,
       }
     }
     *hash = Mix64(*hash ^ (static_cast<std::uint64_t>(i) * 8 + decision));
+    if (o.saturation_transmittance > 0.0f && decision >= 3) {
+      const auto saturation = static_cast<double>(o.saturation_transmittance);
+      *margin = std::min(*margin, RelativeGap(t, saturation));
+      if (t < saturation) break;
+    }
   }
   result.t_final = t;
   return result;
