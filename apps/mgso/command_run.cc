@@ -230,6 +230,7 @@ int RunRunCommand(const RunArgs& args) {
   const mapping::MapperStats& ms = result.mapper_stats;
   metrics["mapping"] = {{"gaussians_seeded", ms.gaussians_seeded},
                         {"seeding_passes", ms.seeding_passes},
+                        {"seeding_coalesced", ms.seeding_coalesced},
                         {"seeding_ms", ms.seeding_ms},
                         {"densify_steps", ms.densify_steps},
                         {"cloned", ms.cloned},

@@ -187,7 +187,8 @@ std::vector<Triangle> TriangulateCgal(const std::vector<DepthPixel>& points,
 }
 
 float Distance(const DepthPixel& a, const DepthPixel& b) {
-  return std::hypot(a.u - b.u, a.v - b.v);
+  const float du = a.u - b.u, dv = a.v - b.v;
+  return std::sqrt(du * du + dv * dv);  // pixel distances: no overflow to guard (std::hypot is slow)
 }
 
 // The fill grid over the image: grid point (i, j) at pixel (round(i·s), round(j·s)).
@@ -295,7 +296,8 @@ class GradientThresholds {
     int n = 0;
     for (int y = by * kBlock; y < std::min(image.height(), (by + 1) * kBlock); ++y) {
       for (int x = bx * kBlock; x < std::min(image.width(), (bx + 1) * kBlock); ++x) {
-        const float g = std::hypot(image(x, y, 1), image(x, y, 2));
+        const float gx = image(x, y, 1), gy = image(x, y, 2);
+        const float g = std::sqrt(gx * gx + gy * gy);  // bounded gradients: no std::hypot
         ++histogram[static_cast<std::size_t>(std::min(kBins - 1, static_cast<int>(g)))];
         ++n;
       }

@@ -121,11 +121,53 @@ Mapper::~Mapper() = default;
 
 void Mapper::Handle(const odometry::OdometryEvent& event) {
   std::visit([this](const auto& e) { HandleEvent(e); }, event);
+  SeedPending();
+}
+
+void Mapper::Receive(odometry::OdometryEvent event) {
+  const auto visit = [this](const auto& e) { HandleEvent(e); };
+  if (std::holds_alternative<odometry::FramePoseEvent>(event) ||
+      std::holds_alternative<odometry::SegmentStartEvent>(event)) {
+    std::visit(visit, event);  // no points: nothing to keep (and a segment start seeds now)
+    return;
+  }
+  std::visit(visit, received_.emplace_back(std::move(event)));
+}
+
+void Mapper::RequestSeed(int segment, int keyframe_id,
+                         const std::vector<odometry::KeyframePoint>& points, SeedPass pass) {
+  for (PendingSeed& pending : pending_) {
+    if (pending.segment == segment && pending.keyframe_id == keyframe_id) {
+      pending.points = &points;
+      if (pass == SeedPass::kFinal) pending.pass = SeedPass::kFinal;
+      ++stats_.seeding_coalesced;
+      return;
+    }
+  }
+  pending_.push_back({segment, keyframe_id, &points, pass});
+}
+
+void Mapper::SeedPending() {
+  // Taken first: a pass never asks for another, but the list must not change under it.
+  std::vector<PendingSeed> pending;
+  pending.swap(pending_);
+  for (const PendingSeed& p : pending) {
+    Segment* segment = FindSegment(p.segment);
+    Keyframe* keyframe = segment == nullptr ? nullptr : FindKeyframe(*segment, p.keyframe_id);
+    if (keyframe == nullptr) continue;
+    SeedKeyframe(*segment, *keyframe, *p.points, p.pass);
+    if (p.pass == SeedPass::kFinal) {
+      keyframe->final = true;
+      keyframe->seed_mask.Release();
+    }
+  }
+  received_.clear();
 }
 
 void Mapper::HandleEvent(const odometry::FramePoseEvent& /*event*/) {}
 
 void Mapper::HandleEvent(const odometry::SegmentStartEvent& event) {
+  SeedPending();  // what the previous segment's keyframes asked for, before they close
   // The lost segment's window keyframes will get no final event: they keep what their
   // update passes seeded and release their masks.
   if (Segment* previous = FindSegment(current_segment_);
@@ -144,7 +186,7 @@ void Mapper::HandleEvent(const odometry::KeyframeEvent& event) {
   current_segment_ = event.segment;
   if (Keyframe* known = FindKeyframe(segment, event.keyframe_id)) {
     UpdatePose(*known, event.world_from_cam);  // announced twice: keep the first image
-    SeedKeyframe(segment, *known, event.points, SeedPass::kUpdate);
+    RequestSeed(segment.id, known->id, event.points, SeedPass::kUpdate);
     return;
   }
   const std::string source = "keyframe " + std::to_string(event.keyframe_id);
@@ -169,7 +211,7 @@ void Mapper::HandleEvent(const odometry::KeyframeEvent& event) {
       segment.keyframes.emplace(event.keyframe_id, std::move(keyframe)).first->second;
   segment.sampler.Add(event.keyframe_id, options_.sampling.new_keyframe_uses);
   timing_.Add("event.keyframe", watch.ElapsedMs());
-  SeedKeyframe(segment, stored, event.points, SeedPass::kUpdate);
+  RequestSeed(segment.id, stored.id, event.points, SeedPass::kUpdate);
 }
 
 void Mapper::HandleEvent(const odometry::WindowUpdateEvent& event) {
@@ -190,7 +232,7 @@ void Mapper::HandleEvent(const odometry::WindowUpdateEvent& event) {
     known.emplace_back(keyframe, &entry);
   }
   for (const auto& [keyframe, entry] : known) {
-    SeedKeyframe(*segment, *keyframe, entry->points, SeedPass::kUpdate);
+    RequestSeed(segment->id, keyframe->id, entry->points, SeedPass::kUpdate);
   }
 }
 
@@ -202,9 +244,7 @@ void Mapper::HandleEvent(const odometry::KeyframeFinalEvent& event) {
     return;
   }
   UpdatePose(*keyframe, event.world_from_cam);
-  SeedKeyframe(*segment, *keyframe, event.points, SeedPass::kFinal);
-  keyframe->final = true;
-  keyframe->seed_mask.Release();
+  RequestSeed(segment->id, keyframe->id, event.points, SeedPass::kFinal);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -329,6 +369,7 @@ void Mapper::SetRenderThreads(int n) {
 }
 
 bool Mapper::TrainStep() {
+  SeedPending();
   Segment* current = FindSegment(current_segment_);
   if (current != nullptr && CanTrain(*current)) return TrainStep(current_segment_);
   for (auto it = segments_.rbegin(); it != segments_.rend(); ++it) {
@@ -338,6 +379,7 @@ bool Mapper::TrainStep() {
 }
 
 bool Mapper::TrainStep(int segment_id) {
+  SeedPending();
   Segment* segment = FindSegment(segment_id);
   if (segment == nullptr || !CanTrain(*segment)) return false;
   Stopwatch watch;

@@ -16,6 +16,7 @@
 // Deterministic: the same events, options and seed give the same keyframe order, levels,
 // seeded Gaussians and trained map bit for bit (docs/mapping.md, "Determinism").
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -64,6 +65,7 @@ struct MapperStats {
   std::vector<int> iterations_per_level;
   int seeding_passes = 0;           // passes that rendered alpha and tested their candidates
   int seeding_skipped = 0;          // update passes with fewer than min_new_points candidates
+  int seeding_coalesced = 0;        // passes asked of a keyframe whose pass was still pending
   long long points_considered = 0;  // candidates tested
   long long points_covered = 0;     // … rejected, the map already covers them
   long long gaussians_seeded = 0;
@@ -93,13 +95,26 @@ class Mapper {
   // KeyframeFinalEvent: final pose, final seeding pass. SegmentStartEvent: a new segment
   // (the previous one's keyframes seed no more: their window is gone).
   // FramePoseEvent: nothing (the mapper trains on keyframes only).
+  // Each event's seeding passes run before Handle returns.
   void Handle(const odometry::OdometryEvent& event);
 
-  // One training iteration of the current segment (the latest one announced), or, while
+  // The same, but the seeding passes wait for SeedPending (or the next TrainStep), and the
+  // passes asked of one keyframe meanwhile coalesce into one, with the points of the last
+  // event that asked (a final pass stays final). A mapping thread that finds several window
+  // updates queued then pays one pass per keyframe, not one per update: the seeding's cost
+  // stays proportional to the training it can do.
+  void Receive(odometry::OdometryEvent event);
+  // Runs the passes Receive deferred, in the order they were first asked for.
+  void SeedPending();
+  int pending_seed_passes() const { return static_cast<int>(pending_.size()); }
+
+  // SeedPending(), then one training iteration of the current segment (the latest one
+  // announced), or, while
   // that has nothing to train, of the latest segment that has. False when no segment has
   // a keyframe and a Gaussian yet.
   bool TrainStep();
-  // One iteration of a given segment (e.g. refinement of the output map at the end).
+  // SeedPending(), then one iteration of a given segment (e.g. refinement of the output map
+  // at the end).
   bool TrainStep(int segment);
 
   // Threads of every renderer (training and seeding), e.g. every core for the final
@@ -144,6 +159,9 @@ class Mapper {
   void HandleEvent(const odometry::WindowUpdateEvent& event);
   void HandleEvent(const odometry::KeyframeFinalEvent& event);
   void HandleEvent(const odometry::SegmentStartEvent& event);
+  // Records the pass (see Receive); `points` must stay valid until SeedPending.
+  void RequestSeed(int segment, int keyframe_id, const std::vector<odometry::KeyframePoint>& points,
+                   SeedPass pass);
 
   Segment& GetOrCreateSegment(int segment);
   Segment* FindSegment(int segment);
@@ -165,6 +183,14 @@ class Mapper {
   splat::Renderer renderer_;       // evaluation renders
   splat::Renderer seed_renderer_;  // the seeding test's alpha (stops once it is reached)
   std::map<int, std::unique_ptr<Segment>> segments_;
+  struct PendingSeed {
+    int segment;
+    int keyframe_id;
+    const std::vector<odometry::KeyframePoint>* points;  // into the event that asked
+    SeedPass pass;
+  };
+  std::vector<PendingSeed> pending_;
+  std::deque<odometry::OdometryEvent> received_;  // events pending_ points into
   int current_segment_ = -1;
   int iterations_ = 0;
   std::vector<float> full_target_;  // [H·W·3] scratch: a full-resolution target

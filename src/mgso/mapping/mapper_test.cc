@@ -92,6 +92,56 @@ TEST(Mapper, NothingToTrainWithoutKeyframesAndGaussians) {
   EXPECT_EQ(mapper.iterations(), 1);
 }
 
+// Received events wait for SeedPending; passes asked of one keyframe meanwhile coalesce
+// into one with the last points, a final pass stays final; the result equals handling
+// only the last event of each keyframe.
+TEST(Mapper, ReceivedSeedingPassesCoalescePerKeyframe) {
+  const std::vector<odometry::KeyframePoint> all = ImagePoints(*NoiseImage(1));
+  // The first update knows a third of the points, the second all of them.
+  const std::vector<odometry::KeyframePoint> some(all.begin(), all.begin() + all.size() / 3);
+  auto update = [](const std::vector<odometry::KeyframePoint>& points) {
+    odometry::WindowUpdateEvent event;
+    event.keyframes.push_back({1, Pose(0.0), points});
+    return event;
+  };
+
+  Mapper received(TestOptions(), MapperTestCamera());
+  received.Receive(Keyframe(1, 0, Pose(0.0), /*with_points=*/false));
+  received.Receive(update(some));
+  received.Receive(update(all));
+  EXPECT_EQ(received.pending_seed_passes(), 1);
+  EXPECT_EQ(received.num_gaussians(), 0);  // nothing seeded before SeedPending
+  EXPECT_EQ(received.stats().seeding_coalesced, 2);
+  received.SeedPending();
+  EXPECT_EQ(received.pending_seed_passes(), 0);
+  EXPECT_EQ(received.stats().seeding_passes, 1);
+
+  Mapper handled(TestOptions(), MapperTestCamera());
+  handled.Handle(Keyframe(1, 0, Pose(0.0), /*with_points=*/false));
+  handled.Handle(update(all));
+  EXPECT_EQ(received.FinalMap().position, handled.FinalMap().position);
+  EXPECT_EQ(received.FinalMap().color, handled.FinalMap().color);
+  EXPECT_GT(handled.num_gaussians(), static_cast<int>(some.size()));
+
+  // An update then the final event: one final pass; the keyframe seeds no more.
+  Mapper finals(TestOptions(), MapperTestCamera());
+  finals.Receive(Keyframe(1, 0, Pose(0.0), /*with_points=*/false));
+  finals.Receive(update(some));
+  odometry::KeyframeFinalEvent final_event;
+  final_event.keyframe_id = 1;
+  final_event.world_from_cam = Pose(0.0);
+  final_event.points = all;
+  finals.Receive(final_event);
+  EXPECT_FALSE(finals.KeyframeInfo(0, 1)->final);
+  EXPECT_TRUE(finals.TrainStep());  // seeds what is pending first
+  EXPECT_TRUE(finals.KeyframeInfo(0, 1)->final);
+  EXPECT_EQ(finals.stats().seeding_passes, 1);
+  EXPECT_EQ(finals.stats().gaussians_seeded, handled.stats().gaussians_seeded);
+  finals.Receive(update(all));  // too late: the keyframe is final
+  finals.SeedPending();
+  EXPECT_EQ(finals.stats().seeding_passes, 1);
+}
+
 TEST(Mapper, EachKeyframeFollowsThePyramidSchedule) {
   MapperOptions options = TestOptions();
   options.pyramid.sub_level_uses = {2, 3};

@@ -2,13 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "mgso/image/bilinear.h"
+#include "mgso/odometry/pattern_lanes.h"
 #include "mgso/util/error.h"
 #include "mgso/util/options.h"
 
 namespace mgso::odometry {
 namespace {
+
+// √(x² + y²) for pixel offsets (no overflow to guard against; std::hypot costs ~10× more
+// and showed in the profile of the per-frame traces).
+inline float Norm(float x, float y) { return std::sqrt(x * x + y * y); }
 
 // Capacity of the search's energy buffer (DSO's `errors[100]`).
 constexpr int kMaxTraceSteps = 99;
@@ -141,7 +147,7 @@ TraceStatus ImmaturePoint::TraceOn(const FramePyramid& target, const HostToTarge
     u_max = p_max.x() / p_max.z();
     v_max = p_max.y() / p_max.z();
     if (!inside(u_max, v_max)) return Fail(TraceStatus::kOob);
-    dist = std::hypot(u_max - u_min, v_max - v_min);
+    dist = Norm(u_max - u_min, v_max - v_min);
     if (dist < options.slack_interval) {
       // The interval is already shorter than the search could resolve in this frame.
       last_trace_uv_ = Eigen::Vector2f(0.5f * (u_min + u_max), 0.5f * (v_min + v_max));
@@ -153,7 +159,7 @@ TraceStatus ImmaturePoint::TraceOn(const FramePyramid& target, const HostToTarge
     // d/dρ π(pr + kt ρ) ∝ kt_xy − π·kt_z (DSO takes the direction from ρ = 0.01).
     const float ddx = kt.x() - u_min * kt.z();
     const float ddy = kt.y() - v_min * kt.z();
-    const float norm = std::hypot(ddx, ddy);
+    const float norm = Norm(ddx, ddy);
     if (!(norm > 0.0f) || !std::isfinite(norm)) {
       // No translation: this frame says nothing about the depth (DSO: kOob, as the direction
       // is NaN, which would discard the point for good).
@@ -214,18 +220,31 @@ TraceStatus ImmaturePoint::TraceOn(const FramePyramid& target, const HostToTarge
   float best_v = y;
   float best_energy = 1e10f;
   int best_index = -1;
+  // The pattern as vector lanes (pattern_lanes.h): one step's 8 samples at once.
+  using lanes::F8;
+  using lanes::I8;
+  F8 pattern_x, pattern_y, predicted_lanes;
+  for (int k = 0; k < kPatternSize; ++k) {
+    pattern_x[k] = pattern[k].x();
+    pattern_y[k] = pattern[k].y();
+    predicted_lanes[k] = predicted[k];
+  }
+  const float max_x = static_cast<float>(width - 1);
+  const float max_y = static_cast<float>(height - 1);
   for (int i = 0; i < num_steps; ++i) {
-    // Plain Huber energy, as DSO's search (the gradient weights enter from the refinement).
-    float energy = 0.0f;
+    // Plain Huber energy, as DSO's search (the gradient weights enter from the refinement);
+    // a pattern pixel that cannot be sampled (InsideForBilinear) costs kOutsideEnergy.
+    const F8 px = x + pattern_x;
+    const F8 py = y + pattern_y;
+    const I8 sampled = (px >= 0.0f) & (py >= 0.0f) & (px < max_x) & (py < max_y);
+    F8 sample{};
     for (int k = 0; k < kPatternSize; ++k) {
-      const float px = x + pattern[k].x();
-      const float py = y + pattern[k].y();
-      if (!InsideForBilinear(px, py, width, height)) {
-        energy += kOutsideEnergy;
-        continue;
-      }
-      energy += HuberEnergy(SampleIntensity(image, px, py) - predicted[k]);
+      if (sampled[k] != 0) sample[k] = SampleIntensity(image, px[k], py[k]);
     }
+    const F8 r = sample - predicted_lanes;
+    const F8 hw = lanes::HuberWeights(r);
+    const F8 huber = hw * r * r * (2.0f - hw);
+    const float energy = lanes::SumInOrder(sampled != 0 ? huber : lanes::Splat(kOutsideEnergy));
     energies[i] = energy;
     if (energy < best_energy) {
       best_energy = energy;
@@ -347,32 +366,42 @@ TargetLinearization LinearizeTarget(const ImmaturePoint& point, const Activation
   // DSO's projectPoint bounds: 1.1 px from the left/top, 3 px from the right/bottom.
   const float max_u = static_cast<float>(image.width() - 3);
   const float max_v = static_cast<float>(image.height() - 3);
-  TargetLinearization out;
+  // The pattern as the lanes of one vector (pattern_lanes.h), the image read lane by lane.
+  using lanes::F8;
+  const Eigen::Matrix3f& M = ht.rki;
+  const F8 pu = point.u() + lanes::kPatternDu;
+  const F8 pv = point.v() + lanes::kPatternDv;
+  const F8 px = M(0, 0) * pu + (M(0, 1) * pv + (M(0, 2) + ht.t.x() * idepth));
+  const F8 py = M(1, 0) * pu + (M(1, 1) * pv + (M(1, 2) + ht.t.y() * idepth));
+  const F8 pz = M(2, 0) * pu + (M(2, 1) * pv + (M(2, 2) + ht.t.z() * idepth));
+  if (!lanes::AllLanes(pz > 0.0f)) return {};
+  const F8 inv_z = 1.0f / pz;
+  const F8 un = px * inv_z;
+  const F8 vn = py * inv_z;
+  const F8 ku = ht.fx * un + ht.cx;
+  const F8 kv = ht.fy * vn + ht.cy;
+  if (!lanes::AllLanes((ku > 1.1f) & (kv > 1.1f) & (ku < max_u) & (kv < max_v))) return {};
+  F8 intensity, gx, gy;
   for (int k = 0; k < kPatternSize; ++k) {
-    const Eigen::Vector3f p =
-        ht.rki * Eigen::Vector3f(point.u() + static_cast<float>(kResidualPattern[k][0]),
-                                 point.v() + static_cast<float>(kResidualPattern[k][1]), 1.0f) +
-        ht.t * idepth;
-    if (!(p.z() > 0.0f)) return {};
-    const float inv_z = 1.0f / p.z();
-    const float un = p.x() * inv_z;
-    const float vn = p.y() * inv_z;
-    const float ku = ht.fx * un + ht.cx;
-    const float kv = ht.fy * vn + ht.cy;
-    if (!(ku > 1.1f && kv > 1.1f && ku < max_u && kv < max_v)) return {};
     float hit[3];
-    SampleBilinear(image, ku, kv, hit);
-    const float r = hit[0] - (ht.a * point.color()[k] + ht.b);
-    const float w2 = point.weights()[k] * point.weights()[k];
-    const float hw = HuberWeight(r);
-    out.energy += w2 * hw * r * r * (2.0f - hw);
-    // ∂(ku, kv)/∂ρ = f (t_xy − π_n t_z) / z.
-    const float j = (hit[1] * ht.fx * (ht.t.x() - un * ht.t.z()) +
-                     hit[2] * ht.fy * (ht.t.y() - vn * ht.t.z())) *
-                    inv_z;
-    out.h += w2 * hw * j * j;
-    out.g += w2 * hw * r * j;
+    SampleBilinear(image, ku[k], kv[k], hit);
+    intensity[k] = hit[0];
+    gx[k] = hit[1];
+    gy[k] = hit[2];
   }
+  F8 color, weight;
+  std::memcpy(&color, point.color().data(), sizeof(color));
+  std::memcpy(&weight, point.weights().data(), sizeof(weight));
+  const F8 r = intensity - (ht.a * color + ht.b);
+  const F8 hw = lanes::HuberWeights(r);
+  const F8 w2_hw = weight * weight * hw;
+  // ∂(ku, kv)/∂ρ = f (t_xy − π_n t_z) / z.
+  const F8 j = (gx * ht.fx * (ht.t.x() - un * ht.t.z()) + gy * ht.fy * (ht.t.y() - vn * ht.t.z())) *
+               inv_z;
+  TargetLinearization out;
+  out.energy = lanes::SumInOrder(w2_hw * r * r * (2.0f - hw));
+  out.h = lanes::SumInOrder(w2_hw * j * j);
+  out.g = lanes::SumInOrder(w2_hw * r * j);
   out.state = out.energy > target.energy_threshold ? ImmatureResidualState::kOutlier
                                                    : ImmatureResidualState::kInlier;
   out.energy = std::min(out.energy, target.energy_threshold * energy_slack);

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "mgso/image/bilinear.h"
+#include "mgso/odometry/pattern_lanes.h"
 
 namespace mgso::odometry {
 
@@ -62,32 +64,50 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
         fy * inv_z * (pair.t_fej.y() - pair.t_fej.z() * v);
   }
 
-  float energy = 0.0f;
-  float weighted_gradient = 0.0f;
+  // The pattern's 8 pixels as the 8 lanes of a vector (pattern_lanes.h); the image is read
+  // lane by lane.
+  using lanes::F8;
+  const Mat3f& M = pair.KRKi;
+  const F8 pu = point.u + lanes::kPatternDu;
+  const F8 pv = point.v + lanes::kPatternDv;
+  const F8 px = M(0, 0) * pu + (M(0, 1) * pv + (M(0, 2) + pair.Kt.x() * idepth));
+  const F8 py = M(1, 0) * pu + (M(1, 1) * pv + (M(1, 2) + pair.Kt.y() * idepth));
+  const F8 pz = M(2, 0) * pu + (M(2, 1) * pv + (M(2, 2) + pair.Kt.z() * idepth));
+  const F8 ku = px / pz;
+  const F8 kv = py / pz;
+  if (!lanes::AllLanes((ku > 1.1f) & (kv > 1.1f) & (ku < w_max) & (kv < h_max))) {
+    return ResidualState::kOob;
+  }
+  F8 intensity, gx, gy;
   for (int j = 0; j < kPatternSize; ++j) {
-    const float pu = point.u + static_cast<float>(kResidualPattern[j][0]);
-    const float pv = point.v + static_cast<float>(kResidualPattern[j][1]);
-    const Vec3f p = pair.KRKi * Vec3f(pu, pv, 1.0f) + pair.Kt * idepth;
-    const float ku = p.x() / p.z();
-    const float kv = p.y() / p.z();
-    if (!(ku > 1.1f && kv > 1.1f && ku < w_max && kv < h_max)) return ResidualState::kOob;
     float hit[3];
-    SampleBilinear(image, ku, kv, hit);
+    SampleBilinear(image, ku[j], kv[j], hit);
     if (!std::isfinite(hit[0])) return ResidualState::kOob;
-    const float r = hit[0] - (pair.a_rel * point.color[j] + pair.b_rel);
-    // The mean of the target's and the host's gradient weights (DSO).
-    const float w = 0.5f * (GradientWeight(hit[1] * hit[1] + hit[2] * hit[2]) + point.weight[j]);
-    const float hw = HuberWeight(r);
-    energy += w * w * hw * r * r * (2.0f - hw);
-    // IRLS: residual and Jacobian rows carry √(Huber weight) · w.
-    const float s = (hw < 1.0f ? std::sqrt(hw) : 1.0f) * w;
-    weighted_gradient += s * s * (hit[1] * hit[1] + hit[2] * hit[2]);
-    if (lin != nullptr) {
-      lin->weight[j] = static_cast<double>(s);
-      lin->r[j] = static_cast<double>(s * r);
-      lin->gradient(j, 0) = static_cast<double>(s * hit[1]);
-      lin->gradient(j, 1) = static_cast<double>(s * hit[2]);
-      lin->alpha[j] = static_cast<double>(s) * (static_cast<double>(point.color[j]) - pair.b_host_fej);
+    intensity[j] = hit[0];
+    gx[j] = hit[1];
+    gy[j] = hit[2];
+  }
+  F8 color, host_weight;
+  std::memcpy(&color, point.color.data(), sizeof(color));
+  std::memcpy(&host_weight, point.weight.data(), sizeof(host_weight));
+  const F8 r = intensity - (pair.a_rel * color + pair.b_rel);
+  const F8 g2 = gx * gx + gy * gy;
+  // The mean of the target's and the host's gradient weights (DSO), w = √(c / (c + |∇I|²)).
+  const F8 w =
+      0.5f * (lanes::Sqrt(kGradientWeightConstant / (kGradientWeightConstant + g2)) + host_weight);
+  const F8 hw = lanes::HuberWeights(r);
+  // IRLS: residual and Jacobian rows carry √(Huber weight) · w.
+  const F8 s = (hw < 1.0f ? lanes::Sqrt(hw) : lanes::Splat(1.0f)) * w;
+  const float energy = lanes::SumInOrder(w * w * hw * r * r * (2.0f - hw));
+  const float weighted_gradient = lanes::SumInOrder(s * s * g2);
+  if (lin != nullptr) {
+    for (int j = 0; j < kPatternSize; ++j) {
+      lin->weight[j] = static_cast<double>(s[j]);
+      lin->r[j] = static_cast<double>(s[j] * r[j]);
+      lin->gradient(j, 0) = static_cast<double>(s[j] * gx[j]);
+      lin->gradient(j, 1) = static_cast<double>(s[j] * gy[j]);
+      lin->alpha[j] =
+          static_cast<double>(s[j]) * (static_cast<double>(point.color[j]) - pair.b_host_fej);
     }
   }
   residual->energy = energy;

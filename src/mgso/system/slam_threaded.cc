@@ -72,15 +72,21 @@ class EventPipe {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wnull-dereference"
 // The mapping thread's body while frames arrive: events as they come, one training
-// iteration in between, none while the system sheds load.
+// iteration in between, none while the system sheds load. Events are received, not
+// handled: their seeding passes run at the next training step, so a thread that falls
+// behind pays one pass per keyframe for the updates it finds queued (Mapper::Receive).
 void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const std::atomic<int>& shed_level,
                    MapperProgress& progress, double* paused_s) {
   for (;;) {
-    while (std::optional<odometry::OdometryEvent> event = events.TryPop()) mapper.Handle(*event);
+    while (std::optional<odometry::OdometryEvent> event = events.TryPop()) {
+      mapper.Receive(std::move(*event));
+    }
     if (events.closed() && events.size() == 0) break;  // the tracker has finished
     if (shed_level.load(std::memory_order_relaxed) >= kShedMapper) {
       Stopwatch paused;
-      if (std::optional<odometry::OdometryEvent> event = events.PopFor(5ms)) mapper.Handle(*event);
+      if (std::optional<odometry::OdometryEvent> event = events.PopFor(5ms)) {
+        mapper.Receive(std::move(*event));
+      }
       *paused_s += paused.ElapsedSeconds();
       continue;
     }
@@ -89,8 +95,12 @@ void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const std::atomi
       continue;
     }
     // Nothing to train on yet: wait for the next event.
-    if (std::optional<odometry::OdometryEvent> event = events.PopFor(20ms)) mapper.Handle(*event);
+    if (std::optional<odometry::OdometryEvent> event = events.PopFor(20ms)) {
+      mapper.Receive(std::move(*event));
+    }
   }
+  mapper.SeedPending();  // the last keyframes' final passes
+  progress.Publish(mapper);
 }
 #pragma GCC diagnostic pop
 

@@ -1,0 +1,66 @@
+#pragma once
+// The 8 pixels of the residual pattern as the 8 float lanes of one SIMD vector (GCC/Clang
+// vector extensions, no intrinsics): the window residuals and the activation's refinement
+// evaluate a point's whole pattern with one division, square root and Huber weight per
+// vector instead of per pixel. Internal to the odometry's .cc files.
+
+#include <cmath>
+#include <cstdint>
+
+#include "mgso/odometry/photometric_residual.h"
+
+// Vectors only pass between inlined functions, so GCC's note on the ABI of vector
+// arguments wider than a target's registers does not apply.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+namespace mgso::odometry::lanes {
+
+static_assert(kPatternSize == 8);
+typedef float F8 __attribute__((vector_size(kPatternSize * sizeof(float))));
+typedef std::int32_t I8 __attribute__((vector_size(kPatternSize * sizeof(std::int32_t))));
+
+// kResidualPattern's columns.
+inline constexpr F8 kPatternDu = {0, -1, 1, -2, 0, 2, -1, 0};
+inline constexpr F8 kPatternDv = {-2, -1, -1, 0, 0, 0, 1, 2};
+constexpr bool PatternLanesMatch() {
+  for (int j = 0; j < kPatternSize; ++j) {
+    if (kPatternDu[j] != static_cast<float>(kResidualPattern[j][0]) ||
+        kPatternDv[j] != static_cast<float>(kResidualPattern[j][1])) {
+      return false;
+    }
+  }
+  return true;
+}
+static_assert(PatternLanesMatch());
+
+inline F8 Splat(float x) { return F8{} + x; }
+
+inline F8 Sqrt(F8 x) {
+  F8 y;
+  for (int j = 0; j < kPatternSize; ++j) y[j] = std::sqrt(x[j]);  // one vsqrtps
+  return y;
+}
+
+// HuberWeight per lane: 1 inside the threshold, k/|r| outside.
+inline F8 HuberWeights(F8 r, float threshold = kHuberThreshold) {
+  const F8 abs_r = r < 0.0f ? -r : r;
+  return abs_r > threshold ? threshold / abs_r : Splat(1.0f);
+}
+
+inline bool AllLanes(I8 mask) {
+  for (int j = 0; j < kPatternSize; ++j) {
+    if (mask[j] == 0) return false;
+  }
+  return true;
+}
+
+// The lanes' sum in lane order (as a scalar loop over the pattern adds them).
+inline float SumInOrder(F8 v) {
+  float sum = 0.0f;
+  for (int j = 0; j < kPatternSize; ++j) sum += v[j];
+  return sum;
+}
+
+}  // namespace mgso::odometry::lanes
