@@ -134,6 +134,11 @@ nlohmann::json EvaluateMap(io::Dataset& dataset, const system::SlamConfig& confi
   out["frames"] = evaluation.frames.size();
   out["frames_without_pose"] = evaluation.without_pose;
   out["every"] = config.run.eval_every;
+  nlohmann::json per_frame = nlohmann::json::array();
+  for (const eval::FrameQuality& q : evaluation.frames) {
+    per_frame.push_back({{"frame", q.index}, {"psnr_db", q.psnr}, {"ssim", q.ssim}});
+  }
+  out["per_frame"] = std::move(per_frame);
   return out;
 }
 
@@ -231,6 +236,9 @@ int RunRunCommand(const RunArgs& args) {
   metrics["mapping"] = {{"gaussians_seeded", ms.gaussians_seeded},
                         {"seeding_passes", ms.seeding_passes},
                         {"seeding_coalesced", ms.seeding_coalesced},
+                        {"seeding_skipped", ms.seeding_skipped},
+                        {"points_considered", ms.points_considered},
+                        {"points_covered", ms.points_covered},
                         {"seeding_ms", ms.seeding_ms},
                         {"densify_steps", ms.densify_steps},
                         {"cloned", ms.cloned},

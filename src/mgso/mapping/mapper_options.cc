@@ -45,6 +45,8 @@ void ValidateSeeding(const SeedingOptions& seeding) {
   Require(seeding.min_new_points >= 1, "mapping.seeding.min_new_points", "must be at least 1");
   Require(FiniteNonNegative(seeding.min_idepth_hessian), "mapping.seeding.min_idepth_hessian",
           "must be finite and non-negative");
+  Require(FiniteNonNegative(seeding.max_pixel_scale), "mapping.seeding.max_pixel_scale",
+          "must be finite and non-negative");
   ValidateRenamed([&] { seeding.gaussians.Validate(); },
                   {{"splat.init.", "mapping.seeding.gaussians."}});
 }

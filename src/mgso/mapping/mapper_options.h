@@ -12,13 +12,20 @@
 
 namespace mgso::mapping {
 
+// The initialization of seeded Gaussians: 3DGS's, with opacity 0.5 (see SeedingOptions).
+inline splat::InitializationOptions SeedInitialization() {
+  splat::InitializationOptions options;
+  options.initial_opacity = 0.5f;
+  return options;
+}
+
 // Where and how a keyframe's points become Gaussians (docs/mapping.md, "Seeding").
 struct SeedingOptions {
   // A point becomes a Gaussian only where the map's accumulated alpha, rendered at its
   // keyframe's current pose, is below this: the map is empty there (the MGSO idea: insert
-  // Gaussians in unmapped areas only). A trained surface gives about 1; freshly seeded
-  // Gaussians (opacity 0.1, overlapping their neighbours) about 0.5 on a uniform point
-  // grid, less where the points are sparse (docs/mapping.md measures the choice).
+  // Gaussians in unmapped areas only). A trained surface gives about 1, as do freshly
+  // seeded Gaussians (opacity 0.5, overlapping their neighbours) on a uniform point grid;
+  // less where the points are sparse (docs/mapping.md measures the choice).
   double alpha_threshold = 0.3;
   // The alpha is rendered at 1/2^render_level of the keyframe's resolution (cheap: 1/16
   // of the pixels at level 2).
@@ -30,10 +37,21 @@ struct SeedingOptions {
   // Points with a lower inverse-depth Hessian (idepth_hessian) are not seeded; 0 keeps all
   // (MGSO seeds from every point the odometry outputs, interpolated ones included).
   double min_idepth_hessian = 0.0;
-  // The new Gaussians: 3DGS's create_from_pcd (opacity 0.1, identity rotation, isotropic
-  // scale √(mean squared distance to the 3 nearest points), searched among all of the
-  // keyframe's valid points), RGB colour (sh_degree 0, the MGSO paper's choice).
-  splat::InitializationOptions gaussians;
+  // The initial scale of a Gaussian is at most this many pixels of its keyframe
+  // (σ ≤ max_pixel_scale · depth / f; 0: no cap). 3DGS's neighbour scale gives an isolated
+  // point (a stray depth, a few points through a window) a scale of the distance to the
+  // next ones: a blob of decimetres that covers whole views in the seeding test (so that
+  // their keyframes seed nothing) and that an online schedule never trains or prunes away.
+  // Measured on the default sequence: docs/mapping.md.
+  double max_pixel_scale = 10.0;
+  // The new Gaussians: 3DGS's create_from_pcd (identity rotation, isotropic scale
+  // √(mean squared distance to the 3 nearest points), searched among all of the keyframe's
+  // valid points), RGB colour (sh_degree 0, the MGSO paper's choice), but opacity 0.5, not
+  // 3DGS's 0.1: 3DGS trains each Gaussian thousands of times, an online CPU mapper a few
+  // dozen, and Adam raises an opacity logit by at most ~opacity_lr a step. Seeded at 0.1 the
+  // map renders at 12.7 dB before training (the background shows through), at 0.5 21.5 dB;
+  // in real time it is what most of the map gets (docs/mapping.md, "Seeding").
+  splat::InitializationOptions gaussians = SeedInitialization();
 
   template <class V>
   void VisitFields(V&& v) {
@@ -41,6 +59,7 @@ struct SeedingOptions {
     v("render_level", render_level);
     v("min_new_points", min_new_points);
     v("min_idepth_hessian", min_idepth_hessian);
+    v("max_pixel_scale", max_pixel_scale);
     v("gaussians", gaussians);
   }
 };

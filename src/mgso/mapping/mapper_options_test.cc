@@ -26,8 +26,12 @@ TEST(MapperOptions, DefaultsAreValidAndFollowThePaper) {
   EXPECT_EQ(options.trainer.densification.interval, 1000);
   EXPECT_EQ(options.trainer.densification.opacity_reset_interval, 0);
   EXPECT_EQ(options.pyramid.sub_level_uses, (std::vector<int>{8, 8}));
-  EXPECT_EQ(options.seeding.gaussians.initial_opacity, 0.1f);
   EXPECT_EQ(options.seeding.gaussians.sh_degree, 0);
+  // Where the mapper departs from 3DGS, for the iterations an online CPU mapper gets
+  // (mapper_options.h, docs/mapping.md): a higher initial opacity, a capped initial scale.
+  EXPECT_EQ(options.seeding.gaussians.initial_opacity, 0.5f);
+  EXPECT_EQ(splat::InitializationOptions{}.initial_opacity, 0.1f);  // 3DGS's, for mgso train
+  EXPECT_EQ(options.seeding.max_pixel_scale, 10.0);
 }
 
 TEST(MapperOptions, ErrorsNameTheMappingKey) {

@@ -67,6 +67,11 @@ splat::Gaussians Seeder::MakeGaussians(const std::vector<Vec3f>& positions,
     const odometry::KeyframePoint& p = points[static_cast<std::size_t>(valid[k])];
     float s = std::max(scales[row], init.min_scale);
     if (init.max_scale > 0.0f) s = std::min(s, init.max_scale);
+    if (options_.max_pixel_scale > 0.0) {
+      // σ of max_pixel_scale pixels at the point's depth in its keyframe.
+      const double depth = 1.0 / static_cast<double>(p.idepth);
+      s = std::min(s, static_cast<float>(options_.max_pixel_scale * depth / camera_.fx));
+    }
     for (std::size_t d = 0; d < 3; ++d) {
       g.position[3 * row + d] =
           positions[static_cast<std::size_t>(k)][static_cast<Eigen::Index>(d)];

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/mapping/mapper.h"
+#include "mgso/util/error.h"
 #include "mgso/util/random.h"
 
 namespace mgso::mapping {
@@ -114,7 +115,8 @@ TEST(Seeding, EmptyMapSeedsEveryValidPointAtItsExactPosition) {
   const splat::Gaussians& map = mapper.Map(0);
   ASSERT_EQ(map.size(), static_cast<int>(valid));
   EXPECT_EQ(mapper.stats().gaussians_seeded, static_cast<long long>(valid));
-  const float opacity_logit = std::log(0.1f / 0.9f);
+  const float opacity = SeedEverything().seeding.gaussians.initial_opacity;
+  const float opacity_logit = std::log(opacity / (1.0f - opacity));
   for (int i = 0; i < map.size(); ++i) {
     const odometry::KeyframePoint& p = points[static_cast<std::size_t>(i)];
     const Vec3f expected = PointInWorld(TestPose(), TestCamera(), p).cast<float>();
@@ -132,6 +134,28 @@ TEST(Seeding, EmptyMapSeedsEveryValidPointAtItsExactPosition) {
   for (int d = 0; d < 3; ++d) {
     EXPECT_NEAR(std::exp(map.log_scale[3 * interior + d]), 4.0 * kPlaneDepth / 125.0, 1e-4);
   }
+}
+
+// Sparse points (16 px apart) get 3DGS's neighbour scale up to max_pixel_scale pixels of
+// their keyframe, and the full neighbour scale without the cap.
+TEST(Seeding, InitialScaleIsCappedInPixels) {
+  const std::vector<odometry::KeyframePoint> points = PlanePoints(16, 1.0f, 9);
+  const int interior = 3 * 10 + 5;  // 10 points a row
+  MapperOptions options = SeedEverything();
+  options.seeding.max_pixel_scale = 10.0;
+  Mapper capped(options, TestCamera());
+  capped.Handle(Keyframe(1, TestPose(), points));
+  options.seeding.max_pixel_scale = 0.0;
+  Mapper uncapped(options, TestCamera());
+  uncapped.Handle(Keyframe(1, TestPose(), points));
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_NEAR(std::exp(capped.Map(0).log_scale[3 * interior + d]), 10.0 * kPlaneDepth / 125.0,
+                1e-4);
+    EXPECT_NEAR(std::exp(uncapped.Map(0).log_scale[3 * interior + d]), 16.0 * kPlaneDepth / 125.0,
+                1e-4);
+  }
+  options.seeding.max_pixel_scale = -1.0;
+  EXPECT_THROW(Mapper(options, TestCamera()), InputError);
 }
 
 TEST(Seeding, SeedingTheSameKeyframeAgainSeedsNothing) {

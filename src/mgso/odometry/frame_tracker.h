@@ -55,6 +55,10 @@ class FrameTracker {
            last_flow_score_ >= max_flow_score;
   }
   bool keyframe_pending() const { return keyframe_pending_; }
+  // Tracking against the initializer's reference until the back end's first one arrives.
+  bool provisional_reference() const {
+    return has_reference() && keyframe_pending_ && reference_keyframe_ == kFirstKeyframePlaceholder;
+  }
   // The next frame goes to the initializer (a segment is starting).
   bool initializing() const { return initializing_ || restart_pending_; }
   int segment() const { return segment_; }

@@ -197,7 +197,8 @@ void Odometry::AddFrame(std::shared_ptr<const PreparedFrame> frame,
   MGSO_CHECK(!finished_, "AddFrame after Finish");
   if (threaded_) {
     DrainWorker(events, /*wait_for_reference=*/false);
-    if (tracker_.ReferenceStale(options_.wait_for_keyframe_flow_score)) {
+    if ((options_.wait_for_first_reference && tracker_.provisional_reference()) ||
+        tracker_.ReferenceStale(options_.wait_for_keyframe_flow_score)) {
       Stopwatch waited;
       DrainWorker(events, /*wait_for_reference=*/true);
       ++stale_reference_waits_;
@@ -214,8 +215,8 @@ void Odometry::AddFrame(std::shared_ptr<const PreparedFrame> frame,
   }
   if (step.segment_ended) worker_->Push({MapperInput{}, true});
   if (step.to_mapper) worker_->Push({std::move(*step.to_mapper), false});
-  // A new segment tracks against the initializer's provisional reference at once (DSO):
-  // no wait for the back end here.
+  // A new segment's next frame waits for the back end's first reference
+  // (wait_for_first_reference) or tracks against the initializer's at once (DSO).
 }
 
 void Odometry::Finish(std::vector<OdometryEvent>* events) {

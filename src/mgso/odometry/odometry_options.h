@@ -41,6 +41,13 @@ struct OdometryOptions {
   // 2-core Xeon at 2 GHz, 3.0 made the tracker wait 4 times per default sequence (~120 ms
   // each, p95 latency 111-123 ms against 17-22 ms at 0, same ATE and segments).
   double wait_for_keyframe_flow_score = 0.0;
+  // Threaded (MGSO): a new segment's first frames wait for the back end's first reference
+  // (one window optimization of the two initial keyframes) instead of tracking against the
+  // initializer's provisional one, as DSO's tracker does. Measured on the 45-frame 320×240
+  // sequence of tests/run_command_test.cc: the frames tracked against the provisional
+  // reference came out 0.1–0.55 m off (path 0.35 m, RMSE 14–19 against 3), ATE 11 % of
+  // the path against 0.3 % offline; why the provisional reference fails there is open.
+  bool wait_for_first_reference = true;
   // Threaded: the scheduling class of the densification's thread (point_stage.h):
   // normal, nice10, nice19 or idle (util/thread_priority.h), so that it takes the CPU time
   // the tracker and the window leave. Measured on the 2-core Xeon at 2 GHz (default
@@ -72,6 +79,7 @@ struct OdometryOptions {
     v("min_idepth_hessian_for_marginalization", min_idepth_hessian_for_marginalization);
     v("initialization_failure_rmse", initialization_failure_rmse);
     v("wait_for_keyframe_flow_score", wait_for_keyframe_flow_score);
+    v("wait_for_first_reference", wait_for_first_reference);
     v("point_thread_priority", point_thread_priority);
     v("selection", selection);
     v("tracker", tracker);
