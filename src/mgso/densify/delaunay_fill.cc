@@ -188,7 +188,8 @@ std::vector<Triangle> TriangulateCgal(const std::vector<DepthPixel>& points,
 
 float Distance(const DepthPixel& a, const DepthPixel& b) {
   const float du = a.u - b.u, dv = a.v - b.v;
-  return std::sqrt(du * du + dv * dv);  // pixel distances: no overflow to guard (std::hypot is slow)
+  return std::sqrt(du * du +
+                   dv * dv);  // pixel distances: no overflow to guard (std::hypot is slow)
 }
 
 // The fill grid over the image: grid point (i, j) at pixel (round(i·s), round(j·s)).

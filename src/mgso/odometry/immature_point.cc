@@ -396,8 +396,8 @@ TargetLinearization LinearizeTarget(const ImmaturePoint& point, const Activation
   const F8 hw = lanes::HuberWeights(r);
   const F8 w2_hw = weight * weight * hw;
   // ∂(ku, kv)/∂ρ = f (t_xy − π_n t_z) / z.
-  const F8 j = (gx * ht.fx * (ht.t.x() - un * ht.t.z()) + gy * ht.fy * (ht.t.y() - vn * ht.t.z())) *
-               inv_z;
+  const F8 j =
+      (gx * ht.fx * (ht.t.x() - un * ht.t.z()) + gy * ht.fy * (ht.t.y() - vn * ht.t.z())) * inv_z;
   TargetLinearization out;
   out.energy = lanes::SumInOrder(w2_hw * r * r * (2.0f - hw));
   out.h = lanes::SumInOrder(w2_hw * j * j);

@@ -80,9 +80,9 @@ void WindowAccumulator::Add(const ResidualLinearization& lin, const PairPrecalc&
 }
 
 void WindowAccumulator::AddTo(Eigen::MatrixXd* H, Eigen::VectorXd* b) const {
-  MGSO_CHECK(H->rows() == kFrameDim * n_ && H->cols() == kFrameDim * n_ &&
-                 b->size() == kFrameDim * n_,
-             "system of " << H->rows() << " rows for " << n_ << " frames");
+  MGSO_CHECK(
+      H->rows() == kFrameDim * n_ && H->cols() == kFrameDim * n_ && b->size() == kFrameDim * n_,
+      "system of " << H->rows() << " rows for " << n_ << " frames");
   for (int h = 0; h < n_; ++h) {
     for (int t = 0; t < n_; ++t) {
       const Pair& p = pairs_[static_cast<std::size_t>(h) * n_ + t];
@@ -90,7 +90,8 @@ void WindowAccumulator::AddTo(Eigen::MatrixXd* H, Eigen::VectorXd* b) const {
       const Mat8d H_host = p.H * p.to_host;  // [relative, host]
       const Mat8d H_target = p.H * p.to_target;
       const Mat8d ht = p.to_host.transpose() * H_target;
-      H->block<kFrameDim, kFrameDim>(kFrameDim * h, kFrameDim * h) += p.to_host.transpose() * H_host;
+      H->block<kFrameDim, kFrameDim>(kFrameDim * h, kFrameDim * h) +=
+          p.to_host.transpose() * H_host;
       H->block<kFrameDim, kFrameDim>(kFrameDim * h, kFrameDim * t) += ht;
       H->block<kFrameDim, kFrameDim>(kFrameDim * t, kFrameDim * h) += ht.transpose();
       H->block<kFrameDim, kFrameDim>(kFrameDim * t, kFrameDim * t) +=

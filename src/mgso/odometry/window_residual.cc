@@ -118,7 +118,6 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
   return ResidualState::kIn;
 }
 
-
 Eigen::Matrix<double, kPatternSize, kResidualColumns> DenseJacobian(
     const ResidualLinearization& lin, const PairPrecalc& pair) {
   Eigen::Matrix<double, kPatternSize, kResidualColumns> J;
@@ -128,10 +127,10 @@ Eigen::Matrix<double, kPatternSize, kResidualColumns> DenseJacobian(
     J.block<1, 6>(j, 0) = j_rel * pair.minus_adjoint_fej;
     J.block<1, 6>(j, 8) = j_rel;
     // r = I_t − a_ht (I_h − b_h) − b_t with a_ht = e^{a_t − a_h} t_t/t_h.
-    J(j, 6) = pair.a_rel_fej * lin.alpha[j];     // ∂/∂a_h
-    J(j, 7) = pair.a_rel_fej * lin.weight[j];    // ∂/∂b_h
-    J(j, 14) = -pair.a_rel_fej * lin.alpha[j];   // ∂/∂a_t
-    J(j, 15) = -lin.weight[j];                   // ∂/∂b_t
+    J(j, 6) = pair.a_rel_fej * lin.alpha[j];    // ∂/∂a_h
+    J(j, 7) = pair.a_rel_fej * lin.weight[j];   // ∂/∂b_h
+    J(j, 14) = -pair.a_rel_fej * lin.alpha[j];  // ∂/∂a_t
+    J(j, 15) = -lin.weight[j];                  // ∂/∂b_t
     J(j, 16) = g.dot(lin.d_pixel_d_idepth);
   }
   return J;
