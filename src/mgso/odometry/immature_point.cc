@@ -244,7 +244,7 @@ TraceStatus ImmaturePoint::TraceOn(const FramePyramid& target, const HostToTarge
     const F8 r = sample - predicted_lanes;
     const F8 hw = lanes::HuberWeights(r);
     const F8 huber = hw * r * r * (2.0f - hw);
-    const float energy = lanes::SumInOrder(sampled != 0 ? huber : lanes::Splat(kOutsideEnergy));
+    const float energy = lanes::LaneSum(sampled != 0 ? huber : lanes::Splat(kOutsideEnergy));
     energies[i] = energy;
     if (energy < best_energy) {
       best_energy = energy;
@@ -399,9 +399,9 @@ TargetLinearization LinearizeTarget(const ImmaturePoint& point, const Activation
   const F8 j =
       (gx * ht.fx * (ht.t.x() - un * ht.t.z()) + gy * ht.fy * (ht.t.y() - vn * ht.t.z())) * inv_z;
   TargetLinearization out;
-  out.energy = lanes::SumInOrder(w2_hw * r * r * (2.0f - hw));
-  out.h = lanes::SumInOrder(w2_hw * j * j);
-  out.g = lanes::SumInOrder(w2_hw * r * j);
+  out.energy = lanes::LaneSum(w2_hw * r * r * (2.0f - hw));
+  out.h = lanes::LaneSum(w2_hw * j * j);
+  out.g = lanes::LaneSum(w2_hw * r * j);
   out.state = out.energy > target.energy_threshold ? ImmatureResidualState::kOutlier
                                                    : ImmatureResidualState::kInlier;
   out.energy = std::min(out.energy, target.energy_threshold * energy_slack);

@@ -10,6 +10,7 @@
 #include <nanoflann.hpp>
 
 #include "mgso/image/bilinear.h"
+#include "mgso/odometry/pattern_lanes.h"
 #include "mgso/util/error.h"
 #include "mgso/util/options.h"
 #include "mgso/util/random.h"
@@ -72,29 +73,11 @@ int GridMaxSelection(const ImageGradF& image, int cell, float threshold, int bor
   return count;
 }
 
-// One point's 8 pattern pixels, one per lane (GCC/Clang vector extension: AVX where the
-// build targets it, two SSE halves otherwise).
-using PatternVec = float __attribute__((vector_size(4 * kPatternSize)));
-
-PatternVec PatternOffsets(int axis) {
-  PatternVec offsets;
-  for (int k = 0; k < kPatternSize; ++k) {
-    offsets[k] = static_cast<float>(kResidualPattern[k][static_cast<std::size_t>(axis)]);
-  }
-  return offsets;
-}
-
-float LaneSum(PatternVec v) {
-  float sum = 0.0f;
-  for (int k = 0; k < kPatternSize; ++k) sum += v[k];
-  return sum;
-}
-
-float LaneMax(PatternVec v) {
-  float m = v[0];
-  for (int k = 1; k < kPatternSize; ++k) m = std::max(m, v[k]);
-  return m;
-}
+// One point's 8 pattern pixels, one per lane (pattern_lanes.h).
+using PatternVec = lanes::F8;
+using lanes::AllLanes;
+using lanes::LaneMax;
+using lanes::LaneSum;
 
 // One chunk's share of a Linearization (upper triangle of the normal equations).
 struct PartialLinearization {
@@ -105,14 +88,6 @@ struct PartialLinearization {
   int num_good = 0;
 };
 constexpr int kLinearizeChunks = 8;
-
-template <typename Mask>
-bool AllLanes(Mask mask) {
-  for (int k = 0; k < kPatternSize; ++k) {
-    if (mask[k] == 0) return false;
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -401,8 +376,8 @@ Initializer::Linearization Initializer::Linearize(int l, const SE3d& frame_from_
 
   // The points in kLinearizeChunks fixed chunks, each summed on its own and the chunks
   // added in order: the result does not depend on the number of threads.
-  const PatternVec pattern_x = PatternOffsets(0);
-  const PatternVec pattern_y = PatternOffsets(1);
+  const PatternVec pattern_x = lanes::kPatternDu;
+  const PatternVec pattern_y = lanes::kPatternDv;
   auto linearize_points = [&](int begin, int end) {
     PartialLinearization part;
     // Σ [J_ξ r]ᵀ[J_ξ r] over the good points' residuals, lane-wise in float (a lane is a

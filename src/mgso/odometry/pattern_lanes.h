@@ -1,8 +1,9 @@
 #pragma once
 // The 8 pixels of the residual pattern as the 8 float lanes of one SIMD vector (GCC/Clang
-// vector extensions, no intrinsics): the window residuals and the activation's refinement
-// evaluate a point's whole pattern with one division, square root and Huber weight per
-// vector instead of per pixel. Internal to the odometry's .cc files.
+// vector extensions, no intrinsics): the initializer, the window residuals, the
+// activation's refinement and the epipolar search evaluate a point's whole pattern with
+// one division, square root and Huber weight per vector instead of per pixel. Internal to
+// the odometry's .cc files.
 
 #include <cmath>
 #include <cstdint>
@@ -57,10 +58,16 @@ inline bool AllLanes(I8 mask) {
 }
 
 // The lanes' sum in lane order (as a scalar loop over the pattern adds them).
-inline float SumInOrder(F8 v) {
+inline float LaneSum(F8 v) {
   float sum = 0.0f;
   for (int j = 0; j < kPatternSize; ++j) sum += v[j];
   return sum;
+}
+
+inline float LaneMax(F8 v) {
+  float m = v[0];
+  for (int j = 1; j < kPatternSize; ++j) m = v[j] > m ? v[j] : m;
+  return m;
 }
 
 }  // namespace mgso::odometry::lanes

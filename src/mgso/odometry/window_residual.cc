@@ -98,8 +98,8 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
   const F8 hw = lanes::HuberWeights(r);
   // IRLS: residual and Jacobian rows carry √(Huber weight) · w.
   const F8 s = (hw < 1.0f ? lanes::Sqrt(hw) : lanes::Splat(1.0f)) * w;
-  const float energy = lanes::SumInOrder(w * w * hw * r * r * (2.0f - hw));
-  const float weighted_gradient = lanes::SumInOrder(s * s * g2);
+  const float energy = lanes::LaneSum(w * w * hw * r * r * (2.0f - hw));
+  const float weighted_gradient = lanes::LaneSum(s * s * g2);
   if (lin != nullptr) {
     for (int j = 0; j < kPatternSize; ++j) {
       lin->weight[j] = static_cast<double>(s[j]);
