@@ -95,6 +95,12 @@ class Odometry {
   OdometryStats stats() const;
   // The next frame goes to the initializer: nothing can be tracked until a segment starts.
   bool initializing() const { return tracker_.initializing(); }
+  // Initializing, or (threaded, wait_for_first_reference) waiting for the back end's first
+  // reference of the new segment: the next frame cannot be tracked before it arrives.
+  bool starting_segment() const {
+    return initializing() ||
+           (threaded_ && options_.wait_for_first_reference && tracker_.provisional_reference());
+  }
   // Threaded: what the system's load shedding lets the back end do (the densification, the
   // window's point budget; its own catch-up may leave out more), and what it left out so
   // far. Tracking thread; SetBackEndBudget is a no-op when not threaded.

@@ -68,9 +68,10 @@ struct RunSettings {
   bool initializer_takes_newest = false;
   // Real-time playback of a recorded sequence, as DSO's: decode every frame before the
   // clock starts (skipped, with a warning, when the decoded frames exceed preload_max_mb),
-  // and hold the clock while a segment initializes (frames are then released one at a time
-  // as the tracker takes them; the clock restarts at the first frame after). Live streams
-  // get neither. frame_reader.h.
+  // and hold the clock while a segment starts: while it initializes and until the back
+  // end's first reference (odometry.wait_for_first_reference); frames are then released
+  // one at a time as the tracker takes them, and the clock restarts at the first frame
+  // after. Live streams get neither. frame_reader.h.
   bool preload = true;
   int preload_max_mb = 4096;
   bool hold_clock_while_initializing = true;

@@ -184,7 +184,8 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
     const int frame_id = timed->frame->id;
     const double timestamp = timed->frame->timestamp;
     parts.odometry.AddFrame(std::move(timed->frame), &out);
-    parts.initializing.store(parts.odometry.initializing(), std::memory_order_release);
+    // The playback clock stands while a segment starts (run.hold_clock_while_initializing).
+    parts.initializing.store(parts.odometry.starting_segment(), std::memory_order_release);
     post_events();
     result.tracking_s += busy.ElapsedSeconds();
     parts.latencies.push_back(
