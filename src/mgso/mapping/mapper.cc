@@ -124,27 +124,21 @@ void Mapper::Handle(const odometry::OdometryEvent& event) {
   SeedPending();
 }
 
-void Mapper::Receive(odometry::OdometryEvent event) {
-  const auto visit = [this](const auto& e) { HandleEvent(e); };
-  if (std::holds_alternative<odometry::FramePoseEvent>(event) ||
-      std::holds_alternative<odometry::SegmentStartEvent>(event)) {
-    std::visit(visit, event);  // no points: nothing to keep (and a segment start seeds now)
-    return;
-  }
-  std::visit(visit, received_.emplace_back(std::move(event)));
+void Mapper::Receive(const odometry::OdometryEvent& event) {
+  std::visit([this](const auto& e) { HandleEvent(e); }, event);
 }
 
 void Mapper::RequestSeed(int segment, int keyframe_id,
                          const std::vector<odometry::KeyframePoint>& points, SeedPass pass) {
   for (PendingSeed& pending : pending_) {
     if (pending.segment == segment && pending.keyframe_id == keyframe_id) {
-      pending.points = &points;
+      pending.points = points;
       if (pass == SeedPass::kFinal) pending.pass = SeedPass::kFinal;
       ++stats_.seeding_coalesced;
       return;
     }
   }
-  pending_.push_back({segment, keyframe_id, &points, pass});
+  pending_.push_back({segment, keyframe_id, points, pass});
 }
 
 void Mapper::SeedPending() {
@@ -155,13 +149,12 @@ void Mapper::SeedPending() {
     Segment* segment = FindSegment(p.segment);
     Keyframe* keyframe = segment == nullptr ? nullptr : FindKeyframe(*segment, p.keyframe_id);
     if (keyframe == nullptr) continue;
-    SeedKeyframe(*segment, *keyframe, *p.points, p.pass);
+    SeedKeyframe(*segment, *keyframe, p.points, p.pass);
     if (p.pass == SeedPass::kFinal) {
       keyframe->final = true;
       keyframe->seed_mask.Release();
     }
   }
-  received_.clear();
 }
 
 void Mapper::HandleEvent(const odometry::FramePoseEvent& /*event*/) {}

@@ -16,7 +16,6 @@
 // Deterministic: the same events, options and seed give the same keyframe order, levels,
 // seeded Gaussians and trained map bit for bit (docs/mapping.md, "Determinism").
 
-#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -103,7 +102,7 @@ class Mapper {
   // event that asked (a final pass stays final). A mapping thread that finds several window
   // updates queued then pays one pass per keyframe, not one per update: the seeding's cost
   // stays proportional to the training it can do.
-  void Receive(odometry::OdometryEvent event);
+  void Receive(const odometry::OdometryEvent& event);
   // Runs the passes Receive deferred, in the order they were first asked for.
   void SeedPending();
   int pending_seed_passes() const { return static_cast<int>(pending_.size()); }
@@ -159,7 +158,8 @@ class Mapper {
   void HandleEvent(const odometry::WindowUpdateEvent& event);
   void HandleEvent(const odometry::KeyframeFinalEvent& event);
   void HandleEvent(const odometry::SegmentStartEvent& event);
-  // Records the pass (see Receive); `points` must stay valid until SeedPending.
+  // Records the pass (see Receive) with a copy of the points: at most one pending pass, and
+  // one copy, per keyframe however long the passes wait.
   void RequestSeed(int segment, int keyframe_id, const std::vector<odometry::KeyframePoint>& points,
                    SeedPass pass);
 
@@ -186,11 +186,10 @@ class Mapper {
   struct PendingSeed {
     int segment;
     int keyframe_id;
-    const std::vector<odometry::KeyframePoint>* points;  // into the event that asked
+    std::vector<odometry::KeyframePoint> points;  // of the last event that asked
     SeedPass pass;
   };
   std::vector<PendingSeed> pending_;
-  std::deque<odometry::OdometryEvent> received_;  // events pending_ points into
   int current_segment_ = -1;
   int iterations_ = 0;
   std::vector<float> full_target_;  // [H·W·3] scratch: a full-resolution target

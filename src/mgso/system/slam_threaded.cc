@@ -79,13 +79,13 @@ void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const std::atomi
                    MapperProgress& progress, double* paused_s) {
   for (;;) {
     while (std::optional<odometry::OdometryEvent> event = events.TryPop()) {
-      mapper.Receive(std::move(*event));
+      mapper.Receive(*event);
     }
     if (events.closed() && events.size() == 0) break;  // the tracker has finished
     if (shed_level.load(std::memory_order_relaxed) >= kShedMapper) {
       Stopwatch paused;
       if (std::optional<odometry::OdometryEvent> event = events.PopFor(5ms)) {
-        mapper.Receive(std::move(*event));
+        mapper.Receive(*event);
       }
       *paused_s += paused.ElapsedSeconds();
       continue;
@@ -96,7 +96,7 @@ void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const std::atomi
     }
     // Nothing to train on yet: wait for the next event.
     if (std::optional<odometry::OdometryEvent> event = events.PopFor(20ms)) {
-      mapper.Receive(std::move(*event));
+      mapper.Receive(*event);
     }
   }
   mapper.SeedPending();  // the last keyframes' final passes
