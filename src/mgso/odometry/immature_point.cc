@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "mgso/image/bilinear.h"
 #include "mgso/odometry/pattern_lanes.h"
@@ -368,16 +367,12 @@ TargetLinearization LinearizeTarget(const ImmaturePoint& point, const Activation
   const float max_v = static_cast<float>(image.height() - 3);
   // The pattern as the lanes of one vector (pattern_lanes.h), the image read lane by lane.
   using lanes::F8;
-  const Eigen::Matrix3f& M = ht.rki;
-  const F8 pu = point.u() + lanes::kPatternDu;
-  const F8 pv = point.v() + lanes::kPatternDv;
-  const F8 px = M(0, 0) * pu + (M(0, 1) * pv + (M(0, 2) + ht.t.x() * idepth));
-  const F8 py = M(1, 0) * pu + (M(1, 1) * pv + (M(1, 2) + ht.t.y() * idepth));
-  const F8 pz = M(2, 0) * pu + (M(2, 1) * pv + (M(2, 2) + ht.t.z() * idepth));
-  if (!lanes::AllLanes(pz > 0.0f)) return {};
-  const F8 inv_z = 1.0f / pz;
-  const F8 un = px * inv_z;
-  const F8 vn = py * inv_z;
+  const lanes::PatternPoints p =
+      lanes::TransformPattern(ht.rki, ht.t, point.u(), point.v(), idepth);
+  if (!lanes::AllLanes(p.z > 0.0f)) return {};
+  const F8 inv_z = 1.0f / p.z;
+  const F8 un = p.x * inv_z;
+  const F8 vn = p.y * inv_z;
   const F8 ku = ht.fx * un + ht.cx;
   const F8 kv = ht.fy * vn + ht.cy;
   if (!lanes::AllLanes((ku > 1.1f) & (kv > 1.1f) & (ku < max_u) & (kv < max_v))) return {};
@@ -389,10 +384,8 @@ TargetLinearization LinearizeTarget(const ImmaturePoint& point, const Activation
     gx[k] = hit[1];
     gy[k] = hit[2];
   }
-  F8 color, weight;
-  std::memcpy(&color, point.color().data(), sizeof(color));
-  std::memcpy(&weight, point.weights().data(), sizeof(weight));
-  const F8 r = intensity - (ht.a * color + ht.b);
+  const F8 weight = lanes::Load(point.weights());
+  const F8 r = intensity - (ht.a * lanes::Load(point.color()) + ht.b);
   const F8 hw = lanes::HuberWeights(r);
   const F8 w2_hw = weight * weight * hw;
   // ∂(ku, kv)/∂ρ = f (t_xy − π_n t_z) / z.

@@ -376,8 +376,6 @@ Initializer::Linearization Initializer::Linearize(int l, const SE3d& frame_from_
 
   // The points in kLinearizeChunks fixed chunks, each summed on its own and the chunks
   // added in order: the result does not depend on the number of threads.
-  const PatternVec pattern_x = lanes::kPatternDu;
-  const PatternVec pattern_y = lanes::kPatternDv;
   auto linearize_points = [&](int begin, int end) {
     PartialLinearization part;
     // Σ [J_ξ r]ᵀ[J_ξ r] over the good points' residuals, lane-wise in float (a lane is a
@@ -408,14 +406,11 @@ Initializer::Linearization Initializer::Linearize(int l, const SE3d& frame_from_
       }
       const float rho = level.idepth_new[i];
       // The 8 pattern pixels at once: pt = R K⁻¹ x + t ρ.
-      const PatternVec x = level.x[i] + pattern_x;
-      const PatternVec y = level.y[i] + pattern_y;
-      const PatternVec pt_x = r_k_inv(0, 0) * x + r_k_inv(0, 1) * y + (r_k_inv(0, 2) + t.x() * rho);
-      const PatternVec pt_y = r_k_inv(1, 0) * x + r_k_inv(1, 1) * y + (r_k_inv(1, 2) + t.y() * rho);
-      const PatternVec pt_z = r_k_inv(2, 0) * x + r_k_inv(2, 1) * y + (r_k_inv(2, 2) + t.z() * rho);
-      const PatternVec inv_z = 1.0f / pt_z;
-      const PatternVec u = pt_x * inv_z;
-      const PatternVec v = pt_y * inv_z;
+      const lanes::PatternPoints pt =
+          lanes::TransformPattern(r_k_inv, t, level.x[i], level.y[i], rho);
+      const PatternVec inv_z = 1.0f / pt.z;
+      const PatternVec u = pt.x * inv_z;
+      const PatternVec v = pt.y * inv_z;
       const PatternVec ku = fx * u + cx;
       const PatternVec kv = fy * v + cy;
       const PatternVec new_idepth = rho * inv_z;
@@ -436,8 +431,7 @@ Initializer::Linearization Initializer::Linearize(int l, const SE3d& frame_from_
         PatternVec host;
         std::memcpy(&host, &level.host[static_cast<std::size_t>(i) * kPatternSize], sizeof host);
         residual = hit - a_rel_ * host;
-        const PatternVec abs_residual = residual < 0.0f ? -residual : residual;
-        hw = abs_residual <= huber ? PatternVec{} + 1.0f : huber / abs_residual;
+        hw = lanes::HuberWeights(residual, huber);
         energy = LaneSum(hw * residual * residual * (2.0f - hw));
       }
       if (!inside || !(energy <= outlier)) {
@@ -446,8 +440,7 @@ Initializer::Linearization Initializer::Linearize(int l, const SE3d& frame_from_
         part.photometric += double{level.energy[i]};
         continue;
       }
-      PatternVec sw;  // IRLS: rows scaled by √hw
-      for (int k = 0; k < kPatternSize; ++k) sw[k] = std::sqrt(hw[k]);
+      const PatternVec sw = lanes::Sqrt(hw);  // IRLS: rows scaled by √hw
       const PatternVec gx = sw * hit_dx * fx;
       const PatternVec gy = sw * hit_dy * fy;
       // ∂(u, v)/∂ρ of pt = R K⁻¹ x + t ρ, in normalized coordinates.

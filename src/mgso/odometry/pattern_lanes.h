@@ -5,8 +5,12 @@
 // one division, square root and Huber weight per vector instead of per pixel. Internal to
 // the odometry's .cc files.
 
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+
+#include <Eigen/Core>
 
 #include "mgso/odometry/photometric_residual.h"
 
@@ -37,6 +41,27 @@ constexpr bool PatternLanesMatch() {
 static_assert(PatternLanesMatch());
 
 inline F8 Splat(float x) { return F8{} + x; }
+
+// A point's per-pattern-pixel values (host intensities, weights) as a vector.
+inline F8 Load(const std::array<float, kPatternSize>& values) {
+  F8 v;
+  std::memcpy(&v, values.data(), sizeof(v));
+  return v;
+}
+
+// The pattern around host pixel (u, v) at inverse depth ρ mapped by p = M (x, y, 1)ᵀ + t ρ
+// (M = K R K⁻¹ and t = K t for pixels out, R K⁻¹ and t for normalized coordinates).
+struct PatternPoints {
+  F8 x, y, z;
+};
+inline PatternPoints TransformPattern(const Eigen::Matrix3f& M, const Eigen::Vector3f& t, float u,
+                                      float v, float idepth) {
+  const F8 pu = u + kPatternDu;
+  const F8 pv = v + kPatternDv;
+  return {M(0, 0) * pu + (M(0, 1) * pv + (M(0, 2) + t.x() * idepth)),
+          M(1, 0) * pu + (M(1, 1) * pv + (M(1, 2) + t.y() * idepth)),
+          M(2, 0) * pu + (M(2, 1) * pv + (M(2, 2) + t.z() * idepth))};
+}
 
 inline F8 Sqrt(F8 x) {
   F8 y;

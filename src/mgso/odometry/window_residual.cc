@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "mgso/image/bilinear.h"
 #include "mgso/odometry/pattern_lanes.h"
@@ -67,14 +66,10 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
   // The pattern's 8 pixels as the 8 lanes of a vector (pattern_lanes.h); the image is read
   // lane by lane.
   using lanes::F8;
-  const Mat3f& M = pair.KRKi;
-  const F8 pu = point.u + lanes::kPatternDu;
-  const F8 pv = point.v + lanes::kPatternDv;
-  const F8 px = M(0, 0) * pu + (M(0, 1) * pv + (M(0, 2) + pair.Kt.x() * idepth));
-  const F8 py = M(1, 0) * pu + (M(1, 1) * pv + (M(1, 2) + pair.Kt.y() * idepth));
-  const F8 pz = M(2, 0) * pu + (M(2, 1) * pv + (M(2, 2) + pair.Kt.z() * idepth));
-  const F8 ku = px / pz;
-  const F8 kv = py / pz;
+  const lanes::PatternPoints p =
+      lanes::TransformPattern(pair.KRKi, pair.Kt, point.u, point.v, idepth);
+  const F8 ku = p.x / p.z;
+  const F8 kv = p.y / p.z;
   if (!lanes::AllLanes((ku > 1.1f) & (kv > 1.1f) & (ku < w_max) & (kv < h_max))) {
     return ResidualState::kOob;
   }
@@ -87,10 +82,8 @@ ResidualState EvaluateResidual(const ActivePoint& point, const Keyframe& host,
     gx[j] = hit[1];
     gy[j] = hit[2];
   }
-  F8 color, host_weight;
-  std::memcpy(&color, point.color.data(), sizeof(color));
-  std::memcpy(&host_weight, point.weight.data(), sizeof(host_weight));
-  const F8 r = intensity - (pair.a_rel * color + pair.b_rel);
+  const F8 host_weight = lanes::Load(point.weight);
+  const F8 r = intensity - (pair.a_rel * lanes::Load(point.color) + pair.b_rel);
   const F8 g2 = gx * gx + gy * gy;
   // The mean of the target's and the host's gradient weights (DSO), w = √(c / (c + |∇I|²)).
   const F8 w =
