@@ -42,6 +42,19 @@ int IndexOfKeyframe(const std::vector<Keyframe*>& window, int id) {
   return -1;
 }
 
+// Every (host, target) pair of the window, at [host · n + target] (the diagonal unused).
+std::vector<PairPrecalc> MakeAllPairs(const std::vector<Keyframe*>& window,
+                                      const PinholeCamera& camera) {
+  const std::size_t n = window.size();
+  std::vector<PairPrecalc> pairs(n * n);
+  for (std::size_t h = 0; h < n; ++h) {
+    for (std::size_t t = 0; t < n; ++t) {
+      if (h != t) pairs[h * n + t] = MakePairPrecalc(*window[h], *window[t], camera);
+    }
+  }
+  return pairs;
+}
+
 }  // namespace
 
 WindowOptimizer::WindowOptimizer(const Options& options, PhotometricMode mode)
@@ -63,12 +76,7 @@ void WindowOptimizer::BuildSystem(const std::vector<Keyframe*>& window,
   int count = 0;
   if (points_out != nullptr) points_out->clear();
 
-  std::vector<PairPrecalc> pairs(static_cast<std::size_t>(n) * n);
-  for (int h = 0; h < n; ++h) {
-    for (int t = 0; t < n; ++t) {
-      if (h != t) pairs[h * n + t] = MakePairPrecalc(*window[h], *window[t], camera);
-    }
-  }
+  const std::vector<PairPrecalc> pairs = MakeAllPairs(window, camera);
   ResidualLinearization lin;
   WindowAccumulator accumulator(n);
   for (int h = 0; h < n; ++h) {
@@ -293,8 +301,7 @@ void WindowOptimizer::MarginalizePoints(const std::vector<Keyframe*>& window,
   Eigen::VectorXd b = Eigen::VectorXd::Zero(kFrameDim * n);
   // Σ_p (data_p − Schur_p): the data terms summed per pair, each point's complement taken
   // from its own rows.
-  std::vector<PairPrecalc> pairs(static_cast<std::size_t>(n) * n);
-  std::vector<bool> have_pair(pairs.size(), false);
+  const std::vector<PairPrecalc> pairs = MakeAllPairs(window, camera);
   ResidualLinearization lin;
   WindowAccumulator accumulator(n);
   for (const auto& [h, index] : points) {
@@ -304,12 +311,7 @@ void WindowOptimizer::MarginalizePoints(const std::vector<Keyframe*>& window,
     for (PointResidual& residual : point.residuals) {
       const int t = IndexOfKeyframe(window, residual.target);
       if (t < 0) continue;
-      const std::size_t k = static_cast<std::size_t>(h) * n + t;
-      if (!have_pair[k]) {
-        pairs[k] = MakePairPrecalc(host, *window[t], camera);
-        have_pair[k] = true;
-      }
-      const PairPrecalc& pair = pairs[k];
+      const PairPrecalc& pair = pairs[static_cast<std::size_t>(h) * n + t];
       if (EvaluateResidual(point, host, *window[t], pair, camera, &residual, &lin) !=
           ResidualState::kIn) {
         continue;
