@@ -253,16 +253,11 @@ class ForwardTile {
 
   void Composite(std::span<const TileInstance> list,
                  const std::vector<Rasterizer::GaussianRecord>& records, const RasterOptions& o) {
-    const int n = static_cast<int>(list.size());
-    for (int k = 0; k < n; ++k) {
-      // Stop when every pixel has saturated (checked now and then: it costs a sweep).
-      if ((k & 15) == 15 && AllDone()) break;
-      const TileInstance& inst = list[k];
-      if (FitsNarrow(inst.span)) {
-        CompositeInstance<kNarrowLanes>(k, inst, records[inst.rank], o);
-      } else {
-        CompositeInstance<kLanes>(k, inst, records[inst.rank], o);
-      }
+    // The saturation test only for the renders that ask for it (training renders do not).
+    if (o.saturation_transmittance > 0.0f) {
+      CompositeList<true>(list, records, o);
+    } else {
+      CompositeList<false>(list, records, o);
     }
   }
 
@@ -286,8 +281,25 @@ class ForwardTile {
   }
 
  private:
+  template <bool kSaturate>
+  void CompositeList(std::span<const TileInstance> list,
+                     const std::vector<Rasterizer::GaussianRecord>& records,
+                     const RasterOptions& o) {
+    const int n = static_cast<int>(list.size());
+    for (int k = 0; k < n; ++k) {
+      // Stop when every pixel has saturated (checked now and then: it costs a sweep).
+      if ((k & 15) == 15 && AllDone()) break;
+      const TileInstance& inst = list[k];
+      if (FitsNarrow(inst.span)) {
+        CompositeInstance<kNarrowLanes, kSaturate>(k, inst, records[inst.rank], o);
+      } else {
+        CompositeInstance<kLanes, kSaturate>(k, inst, records[inst.rank], o);
+      }
+    }
+  }
+
   // Composites list entry k (one Gaussian) over its span, W pixels at a time.
-  template <int W>
+  template <int W, bool kSaturate>
   void CompositeInstance(int k, const TileInstance& inst, const Rasterizer::GaussianRecord& rec,
                          const RasterOptions& o) {
     using F = FloatW<W>;
@@ -306,13 +318,17 @@ class ForwardTile {
         const F t_next = t * (1.0f - pa.alpha);
         const I stop = pa.valid & (t_next < o.min_transmittance);
         const I add = pa.valid & ~stop;
-        const I saturated = add & (t_next < o.saturation_transmittance);
         const F w = Select(add, pa.alpha * t, Splat<F>(0.0f));
         Store(r_ + at, Load<F>(r_ + at) + w * rec.rgb[0]);
         Store(g_ + at, Load<F>(g_ + at) + w * rec.rgb[1]);
         Store(b_ + at, Load<F>(b_ + at) + w * rec.rgb[2]);
         Store(d_ + at, Load<F>(d_ + at) + w * rec.depth);
-        Store(t_ + at, Select(saturated, -t_next, Select(add, t_next, Select(stop, -t, t))));
+        const F t_stored = Select(add, t_next, Select(stop, -t, t));
+        if constexpr (kSaturate) {
+          Store(t_ + at, Select(add & (t_next < o.saturation_transmittance), -t_next, t_stored));
+        } else {
+          Store(t_ + at, t_stored);
+        }
         Store(last_ + at, Select(add, position, Load<I>(last_ + at)));
       }
     }
