@@ -229,7 +229,9 @@ int RunRunCommand(const RunArgs& args) {
         {"throttled_point_events", result.back_end.throttled_point_events},
         {"reduced_budget_frames", result.back_end.reduced_budget_frames},
         {"stale_reference_waits", result.back_end.stale_reference_waits},
-        {"stale_reference_wait_s", result.back_end.stale_reference_wait_s}}}};
+        {"stale_reference_wait_s", result.back_end.stale_reference_wait_s},
+        {"first_reference_waits", result.back_end.first_reference_waits},
+        {"first_reference_wait_s", result.back_end.first_reference_wait_s}}}};
   metrics["wall_s"] = result.wall_s;
   metrics["stream_s"] = result.stream_s;
   const mapping::MapperStats& ms = result.mapper_stats;

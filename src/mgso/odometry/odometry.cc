@@ -197,12 +197,12 @@ void Odometry::AddFrame(std::shared_ptr<const PreparedFrame> frame,
   MGSO_CHECK(!finished_, "AddFrame after Finish");
   if (threaded_) {
     DrainWorker(events, /*wait_for_reference=*/false);
-    if ((options_.wait_for_first_reference && tracker_.provisional_reference()) ||
-        tracker_.ReferenceStale(options_.wait_for_keyframe_flow_score)) {
+    const bool first = options_.wait_for_first_reference && tracker_.provisional_reference();
+    if (first || tracker_.ReferenceStale(options_.wait_for_keyframe_flow_score)) {
       Stopwatch waited;
       DrainWorker(events, /*wait_for_reference=*/true);
-      ++stale_reference_waits_;
-      stale_reference_wait_s_ += waited.ElapsedSeconds();
+      ++(first ? first_reference_waits_ : stale_reference_waits_);
+      (first ? first_reference_wait_s_ : stale_reference_wait_s_) += waited.ElapsedSeconds();
     }
   }
   TrackStep step = tracker_.Track(frame);
@@ -304,6 +304,8 @@ BackEndStats Odometry::back_end_stats() const {
   }
   s.stale_reference_waits = stale_reference_waits_;
   s.stale_reference_wait_s = stale_reference_wait_s_;
+  s.first_reference_waits = first_reference_waits_;
+  s.first_reference_wait_s = first_reference_wait_s_;
   return s;
 }
 

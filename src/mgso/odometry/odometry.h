@@ -63,6 +63,9 @@ struct BackEndStats {
   // The tracker waited for a keyframe's reference (wait_for_keyframe_flow_score).
   int stale_reference_waits = 0;
   double stale_reference_wait_s = 0.0;
+  // A new segment's next frame waited for its first reference (wait_for_first_reference).
+  int first_reference_waits = 0;
+  double first_reference_wait_s = 0.0;
 };
 
 class Odometry {
@@ -127,6 +130,8 @@ class Odometry {
   BackEndStats final_back_end_stats_;
   int stale_reference_waits_ = 0;  // tracking thread
   double stale_reference_wait_s_ = 0.0;
+  int first_reference_waits_ = 0;
+  double first_reference_wait_s_ = 0.0;
 };
 
 }  // namespace mgso::odometry

@@ -139,6 +139,9 @@ TEST(RunSlam, ThreadedRealTimeCatchesUpAndKeepsTheTrajectoryConsistent) {
             result.frames_read);
   EXPECT_GT(result.cpu.tracking_s, 0.0);
   EXPECT_GT(result.cpu.reader_s, 0.0);
+  // A new segment's next frame waits for the back end's first reference unless it has
+  // already arrived: once per segment at most, never for later frames.
+  EXPECT_LE(result.back_end.first_reference_waits, result.odometry_stats.segments);
 
   // Playback (run.preload, run.hold_clock_while_initializing): every frame decoded before
   // the clock started, and the first segment's initialization on a held clock: its frames
