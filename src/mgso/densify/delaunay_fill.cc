@@ -186,10 +186,10 @@ std::vector<Triangle> TriangulateCgal(const std::vector<DepthPixel>& points,
   return triangles;
 }
 
+// Pixel distances: no overflow to guard against, so no std::hypot (several times slower).
 float Distance(const DepthPixel& a, const DepthPixel& b) {
   const float du = a.u - b.u, dv = a.v - b.v;
-  return std::sqrt(du * du +
-                   dv * dv);  // pixel distances: no overflow to guard (std::hypot is slow)
+  return std::sqrt(du * du + dv * dv);
 }
 
 // The fill grid over the image: grid point (i, j) at pixel (round(i·s), round(j·s)).

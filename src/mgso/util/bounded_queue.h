@@ -80,7 +80,6 @@ class BoundedQueue {
     return dropped;
   }
 
-  // Blocks until an item is available; std::nullopt once closed and drained.
   // Waits until every item pushed so far has been taken; false when closed. For a single
   // producer that hands over one item at a time, on demand.
   bool WaitUntilEmpty() {
@@ -89,6 +88,7 @@ class BoundedQueue {
     return !closed_;
   }
 
+  // Blocks until an item is available; std::nullopt once closed and drained.
   std::optional<T> Pop() {
     std::unique_lock lock(mutex_);
     not_empty_.wait(lock, [&] { return closed_ || !items_.empty(); });
