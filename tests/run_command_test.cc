@@ -142,6 +142,7 @@ TEST_F(RunCommandTest, RealTimeRunWritesEveryOutput) {
   int at_levels = 0;
   for (const auto& n : m["load_shedding"]["frames_at_level"]) at_levels += n.get<int>();
   EXPECT_EQ(at_levels, latency["frames"].get<int>());
+  EXPECT_GE(m["load_shedding"]["mapper_yielded_to_densification_s"].get<double>(), 0.0);
   // The stream lasts as long as the sequence (44 frame intervals at 30 fps).
   EXPECT_GT(m["stream_s"].get<double>(), 44.0 / 30.0 - 0.05);
 }

@@ -221,6 +221,7 @@ int RunRunCommand(const RunArgs& args) {
       {"max_level", result.shedding.max_level},
       {"level_changes", result.shedding.level_changes},
       {"mapper_paused_s", result.mapper_paused_s},
+      {"mapper_yielded_to_densification_s", result.mapper_yielded_s},
       {"back_end",
        {{"demoted_keyframes", result.back_end.demoted_keyframes},
         {"skipped_traces", result.back_end.skipped_traces},

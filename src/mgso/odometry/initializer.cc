@@ -13,6 +13,7 @@
 #include "mgso/odometry/pattern_lanes.h"
 #include "mgso/util/error.h"
 #include "mgso/util/options.h"
+#include "mgso/util/order_statistic.h"
 #include "mgso/util/random.h"
 
 namespace mgso::odometry {
@@ -103,7 +104,8 @@ void InitializerOptions::Validate() const {
   Require(coarse_initial_cell >= 1, "initializer.coarse_initial_cell", "must be at least 1");
   Require(max_levels >= 1 && max_levels <= static_cast<int>(coarse_densities.size()) + 1,
           "initializer.max_levels", "must be in [1, 1 + size of coarse_densities]");
-  Require(neighbours >= 1, "initializer.neighbours", "must be at least 1");
+  Require(neighbours >= 1 && neighbours <= kMaxOrderStatisticValues, "initializer.neighbours",
+          "must be in [1, 16]");
   Require(!iterations.empty(), "initializer.iterations", "needs at least one level");
   for (int n : iterations) Require(n >= 0, "initializer.iterations", "must be non-negative");
   Require(!iterations_before_snap.empty(), "initializer.iterations_before_snap",
@@ -289,26 +291,32 @@ void Initializer::MakeNeighbours() {
     // An empty level gets no tree: nanoflann cannot index zero points.
     trees.push_back(levels_[l].size() > 0 ? std::make_unique<PixelTree>(2, clouds[l]) : nullptr);
   }
-  std::vector<std::uint32_t> index(k + 1);
-  std::vector<float> distance(k + 1);
   for (std::size_t l = 0; l < levels_.size(); ++l) {
     Level& level = levels_[l];
-    for (int i = 0; i < level.size(); ++i) {
-      const float query[2] = {level.x[i], level.y[i]};
-      const std::size_t found = trees[l]->knnSearch(query, k + 1, index.data(), distance.data());
-      int m = 0;
-      for (std::size_t j = 0; j < found && m < k; ++j) {
-        if (static_cast<int>(index[j]) == i) continue;
-        level.neighbours[static_cast<std::size_t>(i) * k + m++] = static_cast<int>(index[j]);
+    const PixelTree* parent_tree =
+        l + 1 < levels_.size() && levels_[l + 1].size() > 0 ? trees[l + 1].get() : nullptr;
+    // The searches only read the trees and each point writes its own rows, so the points
+    // are searched on every core with the same result.
+    pool_->ForEachChunk(0, level.size(), kLinearizeChunks, [&](int, int begin, int end) {
+      std::vector<std::uint32_t> index(k + 1);
+      std::vector<float> distance(k + 1);
+      for (int i = begin; i < end; ++i) {
+        const float query[2] = {level.x[i], level.y[i]};
+        const std::size_t found = trees[l]->knnSearch(query, k + 1, index.data(), distance.data());
+        int m = 0;
+        for (std::size_t j = 0; j < found && m < k; ++j) {
+          if (static_cast<int>(index[j]) == i) continue;
+          level.neighbours[static_cast<std::size_t>(i) * k + m++] = static_cast<int>(index[j]);
+        }
+        if (parent_tree != nullptr) {
+          const float up[2] = {0.5f * level.x[i] - 0.25f, 0.5f * level.y[i] - 0.25f};
+          std::uint32_t parent = 0;
+          float parent_distance = 0;
+          parent_tree->knnSearch(up, 1, &parent, &parent_distance);
+          level.parent[i] = static_cast<int>(parent);
+        }
       }
-      if (l + 1 < levels_.size() && levels_[l + 1].size() > 0) {
-        const float up[2] = {0.5f * level.x[i] - 0.25f, 0.5f * level.y[i] - 0.25f};
-        std::uint32_t parent = 0;
-        float parent_distance = 0;
-        trees[l + 1]->knnSearch(up, 1, &parent, &parent_distance);
-        level.parent[i] = static_cast<int>(parent);
-      }
-    }
+    });
   }
 }
 
@@ -598,21 +606,23 @@ void Initializer::SmoothDepths(int l) {
   const float w = static_cast<float>(options_.regularization_weight);
   const float* previous = neighbour_scratch_.data();
   std::copy(level.idepth_r.begin(), level.idepth_r.end(), neighbour_scratch_.begin());
-  const int max_k = std::min(k, 64);
   // Every point reads only `previous`, so the chunks run in parallel with the same result.
   pool_->ForEachChunk(0, level.size(), kLinearizeChunks, [&](int, int begin, int end) {
-    float values[64];
+    float values[kMaxOrderStatisticValues];
     for (int i = begin; i < end; ++i) {
       if (!level.good[i]) continue;
       int m = 0;
-      for (int j = 0; j < max_k; ++j) {
+      for (int j = 0; j < k; ++j) {
         const int nb = level.neighbours[static_cast<std::size_t>(i) * k + j];
         if (nb < 0 || !level.good[nb]) continue;
         values[m++] = previous[nb];
       }
       if (m <= 2) continue;
-      std::nth_element(values, values + m / 2, values + m);
-      level.idepth_r[i] = (1.0f - w) * level.idepth[i] + w * values[m / 2];
+      // The median as std::nth_element(values, values + m/2, values + m) leaves it (DSO).
+      // The fused multiply-add is spelled out so that the rounding does not depend on what
+      // the compiler contracts (this is the order it chose with nth_element inline).
+      const float median = ValueOfRank(values, m, m / 2);
+      level.idepth_r[i] = std::fma(1.0f - w, level.idepth[i], w * median);
     }
   });
 }

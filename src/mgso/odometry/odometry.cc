@@ -299,6 +299,7 @@ BackEndStats Odometry::back_end_stats() const {
     const PointStageStats points = mapper_->point_stage_stats();
     s.skipped_point_traces = points.skipped_traces;
     s.throttled_point_events = points.throttled_events;
+    s.densification_behind = points.behind;
   } else {
     s = final_back_end_stats_;
   }

@@ -58,6 +58,8 @@ struct BackEndStats {
   // events completed throttled because it was behind.
   int skipped_point_traces = 0;
   int throttled_point_events = 0;
+  // Now: the densification's thread is behind, skipping traces (PointStageStats::behind).
+  bool densification_behind = false;
   double points_cpu_s = 0.0;  // CPU time of the densification's thread (after Finish)
   double cpu_s = 0.0;         // CPU time of the back-end thread (known after Finish)
   // The tracker waited for a keyframe's reference (wait_for_keyframe_flow_score).

@@ -40,6 +40,7 @@ void PointStage::Submit(PointCommand command, std::vector<OdometryEvent>* events
     skipped_traces_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
+  queued_.fetch_add(1, std::memory_order_relaxed);
   if (!queue_->Push({std::move(command), step})) {
     // Closed by the thread after an error.
     MGSO_CHECK(error_ != nullptr, "point stage used after StopThread");
@@ -79,14 +80,20 @@ void PointStage::StopThread() {
     }
   }
   queue_.reset();
+  queued_.store(0, std::memory_order_relaxed);
   sink_ = nullptr;
 }
 
 std::exception_ptr PointStage::error() const { return error_; }
 
 PointStageStats PointStage::stats() const {
+  const bool behind =
+      queued_.load(std::memory_order_relaxed) > 0 &&
+      steps_.load(std::memory_order_relaxed) - done_step_.load(std::memory_order_relaxed) >
+          kTraceBacklog;
   return {skipped_traces_.load(std::memory_order_relaxed),
-          throttled_events_.load(std::memory_order_relaxed), queue_ == nullptr ? cpu_s_ : 0.0};
+          throttled_events_.load(std::memory_order_relaxed), queue_ == nullptr ? cpu_s_ : 0.0,
+          behind};
 }
 
 void PointStage::Loop() {
@@ -97,6 +104,7 @@ void PointStage::Loop() {
       if (!queued) break;
       Run(queued->command, steps_.load(std::memory_order_relaxed) - queued->step, &events);
       done_step_.store(queued->step, std::memory_order_relaxed);
+      queued_.fetch_sub(1, std::memory_order_relaxed);
       if (!events.empty()) {
         sink_(std::move(events));
         events.clear();

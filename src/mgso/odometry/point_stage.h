@@ -71,6 +71,9 @@ struct PointStageStats {
   int skipped_traces = 0;    // OnFrame commands left out (real time, stage behind)
   int throttled_events = 0;  // events completed with the extension throttled
   double cpu_s = 0.0;        // CPU time of the stage's thread (after StopThread)
+  // Now: commands are queued and the stage trails the back end by more than kTraceBacklog
+  // steps, so that it skips traces (threaded only).
+  bool behind = false;
 };
 
 class PointStage {
@@ -127,6 +130,7 @@ class PointStage {
   std::unique_ptr<BoundedQueue<Queued>> queue_;  // threaded only
   std::atomic<std::int64_t> steps_{0};           // BeginStep calls
   std::atomic<std::int64_t> done_step_{0};       // step of the last command the thread ran
+  std::atomic<std::int64_t> queued_{0};          // commands pushed and not yet run
   std::atomic<bool> stopping_{false};            // StopThread: the caller runs the rest
   std::thread thread_;
   std::exception_ptr error_;  // set by the thread before it closes the queue

@@ -256,6 +256,7 @@ TEST(PointStage, RealTimeQueuesABoundedNumberOfTraces) {
   // Frames 2-8 wait in the queue; 9-40 were not queued.
   EXPECT_EQ(stage.stats().skipped_traces, 40 - static_cast<int>(PointStage::kQueuedTraceBacklog));
   EXPECT_TRUE(newest.expired());
+  EXPECT_TRUE(stage.stats().behind);  // what the mapper yields to
   {
     std::lock_guard lock(log.mutex);
     log.gate_open = true;
@@ -263,6 +264,43 @@ TEST(PointStage, RealTimeQueuesABoundedNumberOfTraces) {
   log.released.notify_all();
   stage.StopThread();
   EXPECT_EQ(stage.stats().skipped_traces, 39);  // the queued ones are far behind when popped
+  EXPECT_FALSE(stage.stats().behind);
+}
+
+// "Behind" (PointStageStats::behind) needs both: commands waiting, and the stage more than
+// kTraceBacklog back-end steps back. A stage busy with the current step's trace is not
+// behind, nor is an idle one however many steps went by without a command.
+TEST(PointStage, BehindOnlyWithCommandsQueuedSeveralStepsBack) {
+  RecordingExtension::Log log;
+  log.gate_open = false;
+  PointStage stage(std::make_unique<RecordingExtension>(&log));
+  stage.StartThread([](std::vector<OdometryEvent>) {}, /*realtime=*/true, "normal");
+  std::vector<OdometryEvent> none;
+  const std::vector<KeyframeView> one = {View(0)};
+  EXPECT_FALSE(stage.stats().behind);
+  stage.BeginStep();
+  auto frame = std::make_shared<PreparedFrame>();
+  stage.Submit(PointFrameCommand{one, frame, SE3d(), {}}, &none);
+  {
+    std::unique_lock lock(log.mutex);
+    log.released.wait(lock, [&] { return log.entered > 0; });
+  }
+  EXPECT_FALSE(stage.stats().behind);  // one step: its own
+  for (std::int64_t s = 0; s < PointStage::kTraceBacklog; ++s) stage.BeginStep();
+  EXPECT_TRUE(stage.stats().behind);  // still in step 1's trace, kTraceBacklog + 1 steps on
+  {
+    std::lock_guard lock(log.mutex);
+    log.gate_open = true;
+  }
+  log.released.notify_all();
+  // Once the trace is done nothing waits: not behind, although no step has a command.
+  for (int i = 0; i < 2000 && stage.stats().behind; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_FALSE(stage.stats().behind);
+  for (int s = 0; s < 10; ++s) stage.BeginStep();
+  EXPECT_FALSE(stage.stats().behind);
+  stage.StopThread();
 }
 
 TEST(PointStage, AnErrorOfTheThreadReachesTheBackEnd) {

@@ -99,7 +99,6 @@ void FrameReader::Run(const Deliver& deliver) {
   std::optional<double> first_timestamp;
   int released_count = 0;
   SteadyClock::time_point start = SteadyClock::now();
-  std::optional<SteadyClock::time_point> held_since;
   for (;;) {
     if (settings_.stop != nullptr && settings_.stop->load(std::memory_order_relaxed)) break;
     std::optional<io::Frame> frame = next_frame();
@@ -109,33 +108,31 @@ void FrameReader::Run(const Deliver& deliver) {
     // Latency counts from the moment a camera would have delivered the frame (its due time
     // in real time, so that a late read or preparation counts too), else from now.
     TimedFrame timed{std::move(prepared), SteadyClock::now()};
-    if (settings_.realtime) {
-      // Due at the frame's offset in the sequence: its timestamps, or the count of frames
-      // at a forced --fps.
-      if (!first_timestamp) first_timestamp = frame->timestamp;
-      const double offset_s =
-          settings_.fps > 0.0 ? released_count / fps : frame->timestamp - *first_timestamp;
-      ++released_count;
-      const SteadyClock::time_point now = SteadyClock::now();
-      if (hold_clock != nullptr && hold_clock->load(std::memory_order_acquire)) {
-        if (!held_since) held_since = now;
-        timed.on_demand = true;
-      } else {
-        if (held_since) {
-          // The clock restarts with this frame due now (DSO: start time and offset reset).
-          held_s_ += std::chrono::duration<double>(now - *held_since).count();
-          held_since.reset();
-          start = now - Seconds(offset_s);
-        }
-        const SteadyClock::time_point due = start + Seconds(offset_s);
-        std::this_thread::sleep_until(due);
-        timed.released = due;
+    if (!settings_.realtime) {
+      if (!deliver(std::move(timed))) break;
+      continue;
+    }
+    // Due at the frame's offset in the sequence: its timestamps, or the count of frames at
+    // a forced --fps. Never released before it is due, held clock or not.
+    if (!first_timestamp) first_timestamp = frame->timestamp;
+    const double offset_s =
+        settings_.fps > 0.0 ? released_count / fps : frame->timestamp - *first_timestamp;
+    ++released_count;
+    const SteadyClock::time_point due = start + Seconds(offset_s);
+    std::this_thread::sleep_until(due);
+    timed.released = due;
+    const bool held = hold_clock != nullptr && hold_clock->load(std::memory_order_acquire);
+    timed.on_demand = held;
+    if (!deliver(std::move(timed))) break;
+    if (held) {
+      // The consumer took the frame when it was ready for it: however late that was, the
+      // clock stood meanwhile (DSO resets its start time until it is initialized).
+      const SteadyClock::duration late = SteadyClock::now() - due;
+      if (late > SteadyClock::duration::zero()) {
+        start += late;
+        held_s_ += std::chrono::duration<double>(late).count();
       }
     }
-    if (!deliver(std::move(timed))) break;
-  }
-  if (held_since) {
-    held_s_ += std::chrono::duration<double>(SteadyClock::now() - *held_since).count();
   }
 }
 

@@ -10,10 +10,14 @@
 //   ~19 ms per 640x480 frame on a 2 GHz Xeon) does not compete with tracking; a camera
 //   delivers decoded images too. Only for datasets of known size whose decoded frames fit in
 //   max_preload_bytes (else read as they are due, with a warning).
-// - the clock stands while the consumer initializes (`hold_clock` true): frames are then
-//   released one at a time, each once the previous one has been taken, and the clock
-//   restarts at the first frame after initialization (DSO resets its start time while the
-//   system is not initialized). The time the clock stood is reported (held_s).
+// - the clock stands while the consumer initializes (`hold_clock` true) and is slower than
+//   the frames: each frame is released once the previous one has been taken, and the time
+//   the consumer was late moves the clock back (DSO resets its start time while the system
+//   is not initialized), so the first frame after initialization is due at once. The time
+//   the clock stood is reported (held_s). A frame is never released before it is due: a
+//   consumer faster than the camera gets the frames at the camera's rate (DSO's player
+//   hands them out as fast as they are taken, which on a fast machine plays the
+//   initialization faster than real time).
 //
 // Owned by the reader thread (the caller's thread in deterministic mode); the counts are
 // atomics the other threads read for the progress line.

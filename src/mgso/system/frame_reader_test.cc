@@ -1,6 +1,7 @@
 #include "mgso/system/frame_reader.h"
 
 #include <set>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -112,10 +113,11 @@ TEST(FrameReader, NoPreloadOfflineEvenWhenAskedFor) {
   EXPECT_EQ(delivered[0].reads_so_far, 1);
 }
 
-// DSO's playback: while the consumer initializes, frames go out on demand and the clock
-// stands; it restarts with the first frame after, which is due at once, and the frames
-// after it are due at their offsets from it.
-TEST(FrameReader, HeldClockReleasesOnDemandThenRestartsAtTheNextFrame) {
+// While the consumer initializes and is slower than the frames, the clock stands (DSO
+// resets its start time until it is initialized): each held frame goes out once the
+// consumer has taken the last one, and the frames after the hold are due at their offsets
+// from the first of them.
+TEST(FrameReader, HeldClockStandsWhileTheConsumerIsSlowThenRunsOn) {
   ReaderTestDataset dataset(8);
   ReaderCounts counts;
   std::atomic<bool> initializing{true};
@@ -127,6 +129,7 @@ TEST(FrameReader, HeldClockReleasesOnDemandThenRestartsAtTheNextFrame) {
   reader.Run([&](TimedFrame timed) {
     delivered.push_back(
         {timed.frame->id, timed.frame->timestamp, timed.released, timed.on_demand, 0});
+    if (timed.on_demand) std::this_thread::sleep_for(std::chrono::milliseconds(80));
     if (delivered.size() == 3) initializing = false;  // the third frame completes it
     return true;
   });
@@ -139,7 +142,35 @@ TEST(FrameReader, HeldClockReleasesOnDemandThenRestartsAtTheNextFrame) {
         duration<double>(delivered[i].released - delivered[3].released).count();
     EXPECT_NEAR(due_offset, delivered[i].timestamp - delivered[3].timestamp, 1e-6) << i;
   }
-  EXPECT_GT(reader.held_s(), 0.0);  // from the first frame's release to the restart
+  // Three frames 80 ms late each (the sleeps above); scheduling only adds to it.
+  EXPECT_GE(reader.held_s(), 3 * 0.080 - 1e-3);
+  EXPECT_LT(reader.held_s(), 3.0);
+}
+
+// A consumer faster than the frames during the hold gets them as a camera would, never
+// before they are due, and the clock never stood.
+TEST(FrameReader, HeldClockNeverReleasesAFrameEarly) {
+  ReaderTestDataset dataset(6);
+  ReaderCounts counts;
+  std::atomic<bool> initializing{true};
+  ReaderSettings settings = RealTime(0.0);
+  settings.hold_clock = &initializing;
+  SystemConfig config;
+  FrameReader reader(dataset, config, settings, counts);
+  std::vector<SteadyClock::time_point> taken;
+  std::vector<double> timestamps;
+  reader.Run([&](TimedFrame timed) {
+    EXPECT_TRUE(timed.on_demand);
+    taken.push_back(SteadyClock::now());
+    timestamps.push_back(timed.frame->timestamp);
+    return true;
+  });
+  ASSERT_EQ(taken.size(), 6u);
+  for (std::size_t i = 1; i < taken.size(); ++i) {
+    EXPECT_GE(duration<double>(taken[i] - taken[0]).count(), timestamps[i] - timestamps[0] - 1e-4)
+        << i;
+  }
+  EXPECT_LT(reader.held_s(), 0.02);  // only the moments the callback itself took
 }
 
 TEST(FrameReader, WithoutAHoldFramesAreDueAtTheirTimestamps) {

@@ -62,6 +62,11 @@ struct RunSettings {
   // Scheduling class of the mapping thread while frames arrive: idle (SCHED_IDLE: it runs
   // only on CPU time no other thread wants), nice19, nice10, or normal.
   std::string mapper_priority = "idle";
+  // Real time: the mapper also pauses while the densification's thread is behind (skipping
+  // extra-point traces), so that the densification, which seeds the map, comes first (the
+  // stated order: mapper, then densification). Both run at a low scheduling class and the
+  // kernel does not always move the densification off a core another process keeps busy.
+  bool mapper_yields_to_densification = true;
   // Real time: while a segment initializes, the initializer takes the newest frame and
   // passes over older ones (counted in initializer_skipped_frames); false: every frame in
   // order (a slow initializer then fills the frame queue).
@@ -90,6 +95,7 @@ struct RunSettings {
     v("frame_queue", frame_queue);
     v("event_queue", event_queue);
     v("mapper_priority", mapper_priority);
+    v("mapper_yields_to_densification", mapper_yields_to_densification);
     v("initializer_takes_newest", initializer_takes_newest);
     v("preload", preload);
     v("preload_max_mb", preload_max_mb);
@@ -180,6 +186,8 @@ struct SlamRunResult {
   int mapping_iterations = 0;
   int final_iterations = 0;      // of them, after the last frame
   double mapper_paused_s = 0.0;  // the mapper waited while the system shed load
+  // The mapper waited for the densification (run.mapper_yields_to_densification).
+  double mapper_yielded_s = 0.0;
   int preloaded_frames = 0;      // decoded before the clock started (run.preload)
   double preload_s = 0.0;        // wall time of the preload
   double clock_held_s = 0.0;     // the real-time clock stood while segments initialized

@@ -69,9 +69,10 @@ class MemoryDataset : public io::Dataset {
   std::vector<io::Frame> frames_;
 };
 
-// The real-time path on a stream three times faster than its timestamps (frames every
-// 11 ms at 320×240): the back end falls behind and catches up by DSO's rule, the tracker
+// The real-time path on a stream ten times faster than its timestamps (frames every
+// 3.3 ms at 320×240): the back end falls behind and catches up by DSO's rule, the tracker
 // keeps tracking every frame it gets, and the trajectory stays consistent and accurate.
+// (At three times, 11 ms, a 2-core EPYC's back end kept up and nothing was caught up.)
 TEST(RunSlam, ThreadedRealTimeCatchesUpAndKeepsTheTrajectoryConsistent) {
   synth::SynthOptions synth;
   synth.frames = 90;
@@ -83,15 +84,16 @@ TEST(RunSlam, ThreadedRealTimeCatchesUpAndKeepsTheTrajectoryConsistent) {
   config.run.final_iterations = 0;
   SlamRunOptions options;
   options.realtime = true;
-  options.fps = 90.0;
+  options.fps = 300.0;
   const SlamRunResult result = RunSlam(dataset, config, options, nullptr);
 
   EXPECT_EQ(result.frames_read, 90);
   // How many frames reach the tracker and stay tracked depends on the machine and its load
-  // (measured on a 2-core Xeon at 2.0 GHz: quiet, 81-90 handed over, one or two segments;
-  // with two other busy processes, 46-47 handed over, 25-30 tracked, two or three segments:
-  // threaded at 320×240 the track is sometimes lost, a known weakness, see the ATE note
-  // below). So this checks that a good part of what the tracker got was tracked.
+  // (measured at three times the rate on a 2-core Xeon at 2.0 GHz: quiet, 81-90 handed over,
+  // one or two segments; with two other busy processes, 46-47 handed over, 25-30 tracked,
+  // two or three segments: threaded at 320×240 the track is sometimes lost, a known
+  // weakness, see the ATE note below). So this checks that a good part of what the tracker
+  // got was tracked.
   EXPECT_GT(result.frames_tracked_in, 0);
   EXPECT_GE(result.odometry_stats.tracked_frames, 0.4 * result.frames_tracked_in);
   // The back end could not make every keyframe in time: it made the newest frames

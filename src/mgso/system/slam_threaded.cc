@@ -71,23 +71,34 @@ class EventPipe {
 // as TryPop's result is destroyed (a known false positive of -Wnull-dereference).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wnull-dereference"
+// When the mapping thread must not train: the system sheds load (level 1 and up), or the
+// densification is behind and comes first. Written by the tracking thread once per frame.
+struct MapperHold {
+  std::atomic<int> shed_level{0};
+  std::atomic<bool> densification_behind{false};
+};
+
 // The mapping thread's body while frames arrive: events as they come, one training
-// iteration in between, none while the system sheds load. Events are received, not
-// handled: their seeding passes run at the next training step, so a thread that falls
-// behind pays one pass per keyframe for the updates it finds queued (Mapper::Receive).
-void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const std::atomic<int>& shed_level,
-                   MapperProgress& progress, double* paused_s) {
+// iteration in between, none while the system sheds load or the densification is behind.
+// Events are received, not handled: their seeding passes run at the next training step, so
+// a thread that falls behind pays one pass per keyframe for the updates it finds queued
+// (Mapper::Receive).
+void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const MapperHold& hold,
+                   MapperProgress& progress, double* paused_s, double* yielded_s) {
   for (;;) {
     while (std::optional<odometry::OdometryEvent> event = events.TryPop()) {
       mapper.Receive(*event);
     }
     if (events.closed() && events.size() == 0) break;  // the tracker has finished
-    if (shed_level.load(std::memory_order_relaxed) >= kShedMapper) {
+    const bool shedding = hold.shed_level.load(std::memory_order_relaxed) >= kShedMapper;
+    if (shedding || hold.densification_behind.load(std::memory_order_relaxed)) {
+      // Sleeping (not spinning) frees the core, so the kernel can move a starved
+      // densification thread onto it.
       Stopwatch paused;
       if (std::optional<odometry::OdometryEvent> event = events.PopFor(5ms)) {
         mapper.Receive(*event);
       }
-      *paused_s += paused.ElapsedSeconds();
+      *(shedding ? paused_s : yielded_s) += paused.ElapsedSeconds();
       continue;
     }
     if (mapper.TrainStep()) {
@@ -111,7 +122,7 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
   SlamRunResult& result = parts.result;
   BoundedQueue<TimedFrame> frames(static_cast<std::size_t>(config.run.frame_queue));
   EventQueue events(static_cast<std::size_t>(config.run.event_queue));
-  std::atomic<int> shed_level{0};
+  MapperHold mapper_hold;
   MapperProgress mapper_progress;
   std::exception_ptr reader_error, mapper_error;
 
@@ -139,7 +150,8 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
   std::jthread mapper_thread([&] {
     SetThisThreadsPriority(config.run.mapper_priority);
     try {
-      RunMapperLoop(parts.mapper, events, shed_level, mapper_progress, &result.mapper_paused_s);
+      RunMapperLoop(parts.mapper, events, mapper_hold, mapper_progress, &result.mapper_paused_s,
+                    &result.mapper_yielded_s);
     } catch (...) {
       mapper_error = std::current_exception();
     }
@@ -178,8 +190,12 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
       continue;
     }
     const int level = shedding.Update(static_cast<int>(frames.size()));
-    shed_level.store(level, std::memory_order_relaxed);
+    mapper_hold.shed_level.store(level, std::memory_order_relaxed);
     parts.odometry.SetBackEndBudget(BackEndBudgetAt(level));
+    mapper_hold.densification_behind.store(
+        parts.options.realtime && config.run.mapper_yields_to_densification &&
+            parts.odometry.back_end_stats().densification_behind,
+        std::memory_order_relaxed);
     Stopwatch busy;
     const int frame_id = timed->frame->id;
     const double timestamp = timed->frame->timestamp;
@@ -201,7 +217,8 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
   }
   frames.Close();  // wakes a reader blocked on a full queue after a stop
   reader_thread.join();
-  shed_level.store(0, std::memory_order_relaxed);
+  mapper_hold.shed_level.store(0, std::memory_order_relaxed);
+  mapper_hold.densification_behind.store(false, std::memory_order_relaxed);
   parts.odometry.SetBackEndBudget({});
   parts.odometry.Finish(&out);  // waits for the back end
   post_events();
