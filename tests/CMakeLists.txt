@@ -27,6 +27,8 @@ mgso_add_e2e_test(synth_reprojection_test mgso::io mgso::camera)
 mgso_add_e2e_test(odometry_accuracy_test mgso::synth mgso::system COST 200)
 mgso_add_e2e_test(point_cloud_quality_test mgso::synth mgso::system COST 100)
 mgso_add_e2e_test(odometry_command_test mgso::io)
+mgso_add_e2e_test(input_formats_test mgso::io mgso::camera opencv_core opencv_imgcodecs
+                  opencv_videoio COST 20)
 mgso_add_e2e_test(train_command_test mgso::io mgso::image mgso::splat COST 30)
 mgso_add_e2e_test(eval_command_test mgso::eval mgso::image mgso::io)
 mgso_add_e2e_test(run_command_test mgso::io mgso::splat COST 40)

@@ -96,9 +96,13 @@ TEST(Info, BadOptionsExitOne) {
   EXPECT_EQ(result.exit_code, 1) << result.output;
   EXPECT_TRUE(Contains(result.output, "no_such_option")) << result.output;
 
+  result = RunMgso({"info", folder.string(), "--format", "bundler"});
+  EXPECT_EQ(result.exit_code, 1) << result.output;
+  EXPECT_TRUE(Contains(result.output, "bundler")) << result.output;
+  // A known format that does not fit the folder says what it lacks.
   result = RunMgso({"info", folder.string(), "--format", "kitti"});
   EXPECT_EQ(result.exit_code, 1) << result.output;
-  EXPECT_TRUE(Contains(result.output, "kitti")) << result.output;
+  EXPECT_TRUE(Contains(result.output, "image_0/")) << result.output;
 }
 
 TEST(Info, UsageErrorsExitTwo) {

@@ -81,8 +81,10 @@ void ExpectCompleteOutputs(const fs::path& out, int frames, TrackingBounds bound
     ++sources[p.source];
   }
   EXPECT_GT(sources[0] + sources[1], 100);
-  if (bounds.extra_points) EXPECT_GT(sources[2], 0);  // extra
-  EXPECT_GT(sources[3], 0);                           // interpolated
+  if (bounds.extra_points) {
+    EXPECT_GT(sources[2], 0);  // extra
+  }
+  EXPECT_GT(sources[3], 0);  // interpolated
 
   const nlohmann::json m = ReadJson(out / "metrics.json");
   EXPECT_EQ(m["frames"], frames);

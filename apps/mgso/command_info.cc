@@ -1,4 +1,5 @@
-// mgso info DATASET [--format F] [--calib FILE] [--set key=value]: what MGSO reads from a
+// mgso info DATASET [--format F] [--calib FILE | --intrinsics ... | --fov DEG] [--fps F]
+// [--set key=value]: what MGSO reads from a
 // dataset: its format, frames and timing, the input and undistorted cameras, the photometric
 // calibration, exposures, ground-truth coverage and depth. Reads the listings and the first
 // image, not every frame.
@@ -13,6 +14,7 @@
 #include "mgso/util/options.h"
 
 #include "apps/mgso/commands.h"
+#include "apps/mgso/config_args.h"
 
 namespace mgso::app {
 namespace {
@@ -28,8 +30,7 @@ struct InfoOptions {
 
 struct InfoArgs {
   std::string dataset;
-  std::string format;
-  std::string calibration;
+  ConfigArgs input;  // the dataset options only (no --config, --set below)
   std::vector<std::string> assignments;
 };
 
@@ -124,8 +125,7 @@ int RunInfo(const InfoArgs& args) {
   InfoOptions options;
   ApplyOverrides(options, args.assignments);
   // Dedicated flags are the more specific request, so they win over --set.
-  if (!args.format.empty()) options.dataset.format = args.format;
-  if (!args.calibration.empty()) options.dataset.calibration = args.calibration;
+  ApplyDatasetArgs(args.input, options.dataset);
 
   const std::unique_ptr<io::Dataset> dataset = io::OpenDataset(args.dataset, options.dataset);
   const io::SequenceInfo& info = dataset->info();
@@ -164,12 +164,10 @@ Command RegisterInfoCommand(CLI::App& app) {
       "Describe a dataset: format, frames and timing, cameras, photometric calibration, "
       "ground truth and depth");
   sub->add_option("dataset", args->dataset,
-                  "dataset folder (TUM RGB-D, EuRoC, Replica, DSO), video file, or camera")
+                  "dataset folder (TUM RGB-D, EuRoC, Replica, DSO, KITTI, a folder of images), "
+                  "video file, or camera")
       ->required();
-  sub->add_option("--format", args->format,
-                  "reader to use instead of detecting it: tum, euroc, replica, dso, video, camera");
-  sub->add_option("--calib", args->calibration,
-                  "DSO camera.txt replacing the dataset's calibration (required for video)");
+  AddDatasetOptions(sub, &args->input);
   sub->add_option("--set", args->assignments,
                   "override an option, e.g. dataset.gt_tolerance_s=0.01 (repeatable)")
       ->allow_extra_args(false);

@@ -145,6 +145,8 @@ nlohmann::json EvaluateMap(io::Dataset& dataset, const system::SlamConfig& confi
 int RunRunCommand(const RunArgs& args) {
   system::SlamConfig config;
   LoadConfig(args.config, config, config.system.dataset);
+  // --fps is also the input's rate where it has no timestamps (an image folder).
+  if (args.fps != 0.0) config.system.dataset.fps = args.fps;
   if (args.final_iterations) config.run.final_iterations = *args.final_iterations;
   config.Validate();
 
@@ -294,12 +296,14 @@ Command RegisterRunCommand(CLI::App& app) {
       "run", "The MGSO system: tracking and online 3DGS mapping; trajectory, map, points, metrics");
   sub->add_option("dataset", args->dataset, "dataset folder or video file")->required();
   sub->add_option("--output,-o", args->output, "output folder")->capture_default_str();
-  AddConfigOptions(sub, &args->config);
+  AddConfigOptions(sub, &args->config, /*with_fps=*/false);
   sub->add_flag(
       "--realtime,!--no-realtime", args->realtime,
       "feed frames at the dataset's rate by the wall clock, skipping (and counting) those the "
       "tracker cannot keep up with (default for video and camera input)");
-  sub->add_option("--fps", args->fps, "real-time rate (default: the dataset's timestamps)");
+  sub->add_option("--fps", args->fps,
+                  "real-time rate (default: the dataset's timestamps), and the frame rate of "
+                  "inputs without timestamps (image folders)");
   sub->add_option("--final-iterations", args->final_iterations,
                   "training iterations after the last frame (default run.final_iterations)");
   sub->add_flag("--deterministic", args->deterministic,

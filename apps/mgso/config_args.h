@@ -16,27 +16,59 @@ namespace mgso::app {
 struct ConfigArgs {
   std::string format;
   std::string calibration;
+  std::vector<double> intrinsics;
+  double fov_deg = 0.0;
+  double fps = 0.0;
   std::string config_file;
   std::vector<std::string> overrides;
 };
 
-inline void AddConfigOptions(CLI::App* sub, ConfigArgs* args) {
+// The dataset options every dataset command takes. `with_fps`: also --fps (the input's
+// frame rate; `mgso run` declares its own, which also paces the real-time stream).
+inline void AddDatasetOptions(CLI::App* sub, ConfigArgs* args, bool with_fps = true) {
   sub->add_option("--format", args->format,
-                  "force the dataset format (tum, euroc, replica, dso, video, camera)");
+                  "force the dataset format (tum, euroc, replica, dso, kitti, images, video, "
+                  "camera)");
   sub->add_option("--calib", args->calibration, "DSO camera.txt overriding the dataset's");
+  sub->add_option("--intrinsics", args->intrinsics,
+                  "camera of an image folder, video or camera: fx,fy,cx,cy[,k1,k2,p1,p2] in "
+                  "pixels (radial-tangential distortion)")
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  sub->add_option("--fov", args->fov_deg,
+                  "horizontal field of view in degrees of an image folder, video or camera "
+                  "whose intrinsics are unknown (a centred pinhole)");
+  if (with_fps) {
+    sub->add_option("--fps", args->fps,
+                    "frame rate of inputs without timestamps (image folders, DSO and KITTI "
+                    "folders without times.txt); a video's rate instead of the container's");
+  }
+}
+
+inline void AddConfigOptions(CLI::App* sub, ConfigArgs* args, bool with_fps = true) {
+  AddDatasetOptions(sub, args, with_fps);
   sub->add_option("--config", args->config_file, "YAML configuration file");
   sub->add_option("--set", args->overrides, "override one option, key=value (repeatable)")
       ->allow_extra_args(false);
 }
 
-// The YAML file, then the --set overrides, then --format and --calib (into `dataset`, the
+// --format, --calib, --intrinsics, --fov and --fps into the dataset options (each only
+// when given).
+inline void ApplyDatasetArgs(const ConfigArgs& args, io::DatasetOptions& dataset) {
+  if (!args.format.empty()) dataset.format = args.format;
+  if (!args.calibration.empty()) dataset.calibration = args.calibration;
+  if (!args.intrinsics.empty()) dataset.intrinsics = args.intrinsics;
+  if (args.fov_deg != 0.0) dataset.fov_deg = args.fov_deg;
+  if (args.fps != 0.0) dataset.fps = args.fps;
+}
+
+// The YAML file, then the --set overrides, then the dataset arguments (into `dataset`, the
 // config's dataset options). Throws InputError naming a bad file or option.
 template <class Config>
 void LoadConfig(const ConfigArgs& args, Config& config, io::DatasetOptions& dataset) {
   if (!args.config_file.empty()) io::LoadOptionsYaml(args.config_file, config);
   ApplyOverrides(config, args.overrides);
-  if (!args.format.empty()) dataset.format = args.format;
-  if (!args.calibration.empty()) dataset.calibration = args.calibration;
+  ApplyDatasetArgs(args, dataset);
 }
 
 }  // namespace mgso::app

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
+#include <cmath>
+#include <numbers>
 #include <string_view>
 
 #include "mgso/io/config.h"
@@ -41,6 +44,50 @@ std::optional<CalibrationFile> FindCalibrationFile(const std::filesystem::path& 
     return CalibrationFile{ReadDsoCameraFile(beside.string()), beside.string()};
   }
   return std::nullopt;
+}
+
+namespace {
+
+// The shortest decimal that reads back as `value` (how the user would have typed it).
+std::string ShortestDecimal(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
+}  // namespace
+
+std::optional<CalibrationFile> CalibrationFromOptions(const DatasetOptions& options, int width,
+                                                      int height) {
+  std::vector<double> params;
+  std::string source;
+  if (!options.intrinsics.empty()) {
+    params = options.intrinsics;
+    for (std::size_t i = 0; i < params.size(); ++i) {
+      source += (i == 0 ? "--intrinsics " : ",") + ShortestDecimal(params[i]);
+    }
+  } else if (options.fov_deg > 0) {
+    const double f = 0.5 * width / std::tan(0.5 * options.fov_deg * std::numbers::pi / 180.0);
+    // Pixel centres at integers: the centre of a w-pixel row is at (w − 1) / 2.
+    params = {f, f, 0.5 * (width - 1), 0.5 * (height - 1)};
+    source = "--fov " + ShortestDecimal(options.fov_deg) + " (pinhole, f = " + ShortestDecimal(f) +
+             " px, principal point at the centre)";
+  } else {
+    return std::nullopt;
+  }
+  const bool distorted = params.size() == 8;
+  std::optional<CameraModel> model =
+      MakeCameraModel(distorted ? "RadTan" : "Pinhole",
+                      distorted ? params : std::vector<double>(params.begin(), params.begin() + 4));
+  if (!model) throw InputError(source, "is not a camera (4 or 8 numbers expected)");
+  CalibrationFile file;
+  file.calibration.input = Camera{*model, width, height};
+  file.calibration.output.mode =
+      distorted ? UndistortSpec::Mode::kCrop : UndistortSpec::Mode::kNone;
+  file.calibration.output.width = width;
+  file.calibration.output.height = height;
+  file.source = source;
+  return file;
 }
 
 std::vector<TimedPose> ReadGroundTruthFile(const std::filesystem::path& path) {

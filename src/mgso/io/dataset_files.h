@@ -28,6 +28,13 @@ struct CalibrationFile {
 std::optional<CalibrationFile> FindCalibrationFile(const std::filesystem::path& folder,
                                                    const DatasetOptions& options);
 
+// The calibration of width × height images from options.intrinsics (a pinhole, or a
+// radial-tangential camera cropped to the same size, DSO's default) or options.fov_deg (a
+// pinhole centred on the image); nullopt when neither is set. The source says which, as the
+// user typed it. Throws InputError when the result is not a valid camera.
+std::optional<CalibrationFile> CalibrationFromOptions(const DatasetOptions& options, int width,
+                                                      int height);
+
 // A world_from_cam trajectory: EuRoC CSV (timestamp_ns,x,y,z,qw,qx,qy,qz) when its first data
 // line has commas, else TUM (t tx ty tz qx qy qz qw). An empty file is an error (a ground
 // truth given on purpose should have poses).

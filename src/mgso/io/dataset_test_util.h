@@ -33,6 +33,15 @@ inline ImageRgb8 PatternImage(int width, int height, int frame) {
   return image;
 }
 
+// Gray image whose pixels encode the frame number (20 · frame + x).
+inline ImageU8 GrayPatternImage(int width, int height, int frame) {
+  ImageU8 image(width, height);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) image(x, y) = static_cast<std::uint8_t>(20 * frame + x);
+  }
+  return image;
+}
+
 inline void WritePatternImage(const std::filesystem::path& path, int width, int height, int frame) {
   std::filesystem::create_directories(path.parent_path());
   WriteImage(path, PatternImage(width, height, frame));

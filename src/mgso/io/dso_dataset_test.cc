@@ -26,13 +26,7 @@ using testing::TestPose;
 constexpr int kWidth = 20;
 constexpr int kHeight = 12;
 
-ImageU8 GrayImage(int frame) {
-  ImageU8 image(kWidth, kHeight);
-  for (int y = 0; y < kHeight; ++y) {
-    for (int x = 0; x < kWidth; ++x) image(x, y) = static_cast<std::uint8_t>(20 * frame + x);
-  }
-  return image;
-}
+ImageU8 GrayImage(int frame) { return testing::GrayPatternImage(kWidth, kHeight, frame); }
 
 std::string ImageName(int i) {
   char name[32];

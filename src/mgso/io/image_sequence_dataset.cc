@@ -6,6 +6,23 @@
 
 namespace mgso::io {
 
+std::vector<ImageEntry> ImageEntries(const std::vector<std::filesystem::path>& images,
+                                     const std::vector<double>& timestamps,
+                                     const std::vector<std::optional<SE3d>>& poses) {
+  MGSO_CHECK(timestamps.size() == images.size() && poses.size() == images.size(),
+             "one timestamp and one pose (or none) per image");
+  std::vector<ImageEntry> entries;
+  entries.reserve(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    ImageEntry entry;
+    entry.timestamp = timestamps[i];
+    entry.image = images[i].string();
+    entry.world_from_cam = poses[i];
+    entries.push_back(std::move(entry));
+  }
+  return entries;
+}
+
 ImageSequenceDataset::ImageSequenceDataset(SequenceInfo info, std::vector<ImageEntry> entries,
                                            std::vector<TimedPose> ground_truth, ImageLoader loader)
     : info_(std::move(info)),

@@ -23,6 +23,12 @@ struct ImageEntry {
   std::filesystem::path depth;  // 16-bit depth image; empty when none is associated
 };
 
+// One entry per image file, in order, with its timestamp and associated pose (the three
+// lists have the same length).
+std::vector<ImageEntry> ImageEntries(const std::vector<std::filesystem::path>& images,
+                                     const std::vector<double>& timestamps,
+                                     const std::vector<std::optional<SE3d>>& poses);
+
 class ImageSequenceDataset : public Dataset {
  public:
   // Decodes entry.image (by default ReadImageRgb of the path) and fills *info.

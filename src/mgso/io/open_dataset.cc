@@ -8,6 +8,8 @@
 
 #include "mgso/io/dso_dataset.h"
 #include "mgso/io/euroc_dataset.h"
+#include "mgso/io/image_folder_dataset.h"
+#include "mgso/io/kitti_dataset.h"
 #include "mgso/io/replica_dataset.h"
 #include "mgso/io/tum_dataset.h"
 #include "mgso/io/video_dataset.h"
@@ -46,8 +48,21 @@ void DatasetOptions::Validate() const {
           "'" + format + "' is not a dataset format; expected auto, " + FormatList());
   Require(std::isfinite(gt_tolerance_s) && gt_tolerance_s >= 0, "gt_tolerance_s",
           "must be a non-negative number of seconds");
-  Require(std::isfinite(fps) && fps >= 0, "fps",
-          "must be a non-negative rate in Hz (0: the dataset's own)");
+  Require(std::isfinite(fps) && fps >= 0 && fps <= 10000, "fps",
+          "must be a rate in Hz in (0, 10000], or 0 for the dataset's own");
+  Require(intrinsics.empty() || intrinsics.size() == 4 || intrinsics.size() == 8, "intrinsics",
+          "takes fx,fy,cx,cy or fx,fy,cx,cy,k1,k2,p1,p2 (" + std::to_string(intrinsics.size()) +
+              " numbers given)");
+  for (double v : intrinsics) Require(std::isfinite(v), "intrinsics", "must be finite numbers");
+  if (!intrinsics.empty()) {
+    Require(intrinsics[0] > 0 && intrinsics[1] > 0 && intrinsics[0] < 1e6 && intrinsics[1] < 1e6,
+            "intrinsics", "fx and fy must be positive focal lengths in pixels (below 1e6)");
+  }
+  Require(std::isfinite(fov_deg) && fov_deg >= 0 && fov_deg < 180, "fov_deg",
+          "must be a horizontal field of view in degrees in (0, 180), or 0 for none");
+  const int given = !calibration.empty() + !intrinsics.empty() + (fov_deg > 0);
+  Require(given <= 1, "calibration",
+          "give one of a calibration file (--calib), --intrinsics and --fov, not several");
 }
 
 std::string DetectFormat(const std::filesystem::path& path) {
@@ -76,10 +91,13 @@ std::string DetectFormat(const std::filesystem::path& path) {
   if (is_file("rgb.txt")) return "tum";
   if (is_dir("results") && is_file("traj.txt")) return "replica";
   if (is_dir("images") || is_file("images.zip")) return "dso";
+  if (LooksLikeKittiFolder(path)) return "kitti";
+  if (LooksLikeImageFolder(path)) return "images";
   throw InputError(source,
                    "unknown dataset layout: looked for mav0/ (EuRoC), rgb.txt (TUM RGB-D), "
                    "results/ with traj.txt (Replica), images/ or images.zip with camera.txt "
-                   "(DSO); choose a reader with --format (" +
+                   "(DSO), calib.txt with image_0/..image_3/ (KITTI), image files (a folder of "
+                   "images); choose a reader with --format (" +
                        FormatList() + ")");
 }
 
@@ -87,6 +105,14 @@ std::unique_ptr<Dataset> OpenDataset(const std::filesystem::path& path,
                                      const DatasetOptions& options) {
   options.Validate();
   const std::string format = options.format == "auto" ? DetectFormat(path) : options.format;
+  if ((!options.intrinsics.empty() || options.fov_deg > 0) && format != "images" &&
+      format != "video" && format != "camera") {
+    throw InputError(path.string(),
+                     "is a " + format +
+                         " dataset, which has its own calibration; --intrinsics and --fov are "
+                         "for image folders, videos and cameras (replace a dataset's "
+                         "calibration with --calib camera.txt)");
+  }
   if (format == "camera") return OpenCameraDataset(path.string(), options);
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "does not exist");
@@ -98,6 +124,8 @@ std::unique_ptr<Dataset> OpenDataset(const std::filesystem::path& path,
   if (format == "tum") return OpenTumDataset(path, options);
   if (format == "replica") return OpenReplicaDataset(path, options);
   if (format == "dso") return OpenDsoDataset(path, options);
+  if (format == "kitti") return OpenKittiDataset(path, options);
+  if (format == "images") return OpenImageFolderDataset(path, options);
   MGSO_CHECK(false, "format '" << format << "' passed validation but has no reader");
   return nullptr;
 }

@@ -16,6 +16,8 @@ namespace mgso::io {
 //   a folder with rgb.txt                                 -> "tum"
 //   a folder with results/ and traj.txt                   -> "replica"
 //   a folder with images/ or images.zip                   -> "dso"
+//   a folder with calib.txt and image_0/ .. image_3/      -> "kitti"
+//   a folder holding image files                          -> "images"
 //   a regular file with a video extension (.mp4, .avi, ...) -> "video"
 //   a /dev/video* device                                  -> "camera"
 // Throws InputError(path, ...) naming what was looked for when nothing matches, or when the

@@ -73,8 +73,8 @@ TEST_F(OpenDatasetTest, OptionsAreValidatedAndSettable) {
   EXPECT_EQ(options.format, "euroc");
   EXPECT_NE(OptionsToYaml(options).find("gt_tolerance_s: 0.005"), std::string::npos);
 
-  options.format = "kitti";
-  ExpectInputError([&] { options.Validate(); }, {"format", "kitti"});
+  options.format = "bundler";  // not a format MGSO reads
+  ExpectInputError([&] { options.Validate(); }, {"format", "bundler", "kitti"});
   options.format = "auto";
   options.gt_tolerance_s = -1;
   ExpectInputError([&] { options.Validate(); }, {"gt_tolerance_s"});

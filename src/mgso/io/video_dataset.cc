@@ -31,10 +31,26 @@ bool IsDeviceIndex(const std::string& device) {
 
 CalibrationFile RequireCalibration(const std::string& source, const DatasetOptions& options,
                                    const std::string& kind) {
+  if (!options.intrinsics.empty() || options.fov_deg > 0) {
+    // The intrinsics are in pixels of the stream's frames: ask the backend for their size.
+    cv::VideoCapture probe;
+    if (IsDeviceIndex(source)) {
+      probe.open(std::stoi(source));
+    } else {
+      probe.open(source);
+    }
+    const int width = static_cast<int>(probe.get(cv::CAP_PROP_FRAME_WIDTH));
+    const int height = static_cast<int>(probe.get(cv::CAP_PROP_FRAME_HEIGHT));
+    if (!probe.isOpened() || width <= 0 || height <= 0) {
+      throw InputError(source, "cannot be opened to read its frame size (for --intrinsics/--fov)");
+    }
+    return *CalibrationFromOptions(options, width, height);
+  }
   if (options.calibration.empty()) {
     throw InputError(source, kind +
                                  " has no calibration of its own; pass a DSO camera.txt "
-                                 "with --calib FILE");
+                                 "with --calib FILE, or --intrinsics fx,fy,cx,cy[,k1,k2,p1,p2], "
+                                 "or --fov DEGREES");
   }
   std::optional<CalibrationFile> file = FindCalibrationFile({}, options);
   MGSO_CHECK(file.has_value(), "a given calibration is always read");
@@ -50,6 +66,7 @@ class VideoDataset : public Dataset {
       : info_(std::move(info)),
         source_(std::move(source)),
         live_(live),
+        forced_rate_(fps > 0),
         ground_truth_(std::move(ground_truth)),
         gt_tolerance_s_(gt_tolerance_s) {
     Open();
@@ -141,6 +158,8 @@ class VideoDataset : public Dataset {
     double t = 0.0;
     if (live_) {
       t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    } else if (forced_rate_) {
+      t = next_index_ * period;  // --fps: the user's rate instead of the container's times
     } else {
       t = capture_.get(cv::CAP_PROP_POS_MSEC) * 1e-3;
       if (!std::isfinite(t) || t < 0) t = next_index_ * period;
@@ -165,6 +184,7 @@ class VideoDataset : public Dataset {
   SequenceInfo info_;
   std::string source_;
   bool live_ = false;
+  bool forced_rate_ = false;  // a file's frames at i / fps (DatasetOptions::fps)
   std::vector<TimedPose> ground_truth_;
   double gt_tolerance_s_ = 0.0;
   cv::VideoCapture capture_;

@@ -1,6 +1,7 @@
 #pragma once
 // Streams: a video file (any container and codec OpenCV's videoio reads) and a live camera.
-// Both need a calibration file (DatasetOptions::calibration) and are read in order only.
+// Both need a calibration (DatasetOptions::calibration, or intrinsics / fov_deg in pixels of
+// the stream's frames) and are read in order only.
 
 #include <filesystem>
 #include <memory>
@@ -12,7 +13,8 @@
 namespace mgso::io {
 
 // Frames are timestamped with the container's presentation time (CAP_PROP_POS_MSEC) while it
-// increases, else one period (1 / fps) after the previous frame. size() is the container's
+// increases, else one period (1 / fps) after the previous frame; with DatasetOptions::fps
+// set, frame i is at i / fps (the user's rate overrides the container's). size() is the container's
 // frame count when it reports one. ReadFrame(0) after later frames reopens the file; any
 // other out-of-order read is an InputError. Throws InputError(path, ...) when the file cannot
 // be opened or no calibration is given.

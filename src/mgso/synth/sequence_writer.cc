@@ -23,9 +23,9 @@ constexpr const char* kConfigFile = "synth_config.yaml";
 // Everything a synth run may write, for replacing a previous output.
 const std::vector<std::string>& OwnedEntries() {
   static const std::vector<std::string> entries = {
-      kConfigFile,  "rgb",        "depth",       "images",   "results",
-      "rgb.txt",    "depth.txt",  "times.txt",   "traj.txt", "groundtruth.txt",
-      "camera.txt", "pcalib.txt", "vignette.png"};
+      kConfigFile,    "rgb",       "depth",     "images",          "results",    "rgb.txt",
+      "depth.txt",    "times.txt", "traj.txt",  "groundtruth.txt", "camera.txt", "pcalib.txt",
+      "vignette.png", "image_2",   "calib.txt", "poses.txt"};
   return entries;
 }
 
@@ -63,6 +63,7 @@ FramePaths PathsOf(const std::string& format, int index, double timestamp) {
     const std::string id = Padded(index, 5);
     return {"images/" + id + ".png", "depth/" + id + ".png"};
   }
+  if (format == "kitti") return {"image_2/" + Padded(index, 6) + ".png", ""};  // no depth
   const std::string id = Padded(index, 6);
   return {"results/frame" + id + ".jpg", "results/depth" + id + ".png"};
 }
@@ -70,6 +71,7 @@ FramePaths PathsOf(const std::string& format, int index, double timestamp) {
 void WriteFrame(const fs::path& folder, const std::string& format, const SynthFrame& frame) {
   const FramePaths paths = PathsOf(format, frame.index, frame.timestamp);
   WriteImage(folder / paths.rgb, frame.rgb);
+  if (paths.depth.empty()) return;
   const double scale = format == "replica" ? kReplicaDepthScale : kTumDepthScale;
   WriteImage(folder / paths.depth, EncodeDepth(frame.depth, scale));
 }
@@ -92,6 +94,41 @@ std::string DsoTimes(const SequenceGenerator& generator) {
   for (int i = 0; i < generator.size(); ++i) {
     out << Padded(i, 5) << " " << FixedSix(generator.ground_truth()[i].timestamp) << " "
         << FixedSix(generator.ExposureMs(i)) << "\n";
+  }
+  return out.str();
+}
+
+// KITTI: one timestamp per line.
+std::string KittiTimes(const SequenceGenerator& generator) {
+  std::ostringstream out;
+  for (const io::TimedPose& pose : generator.ground_truth())
+    out << FixedSix(pose.timestamp) << "\n";
+  return out.str();
+}
+
+// KITTI calib.txt: P0..P3 = K [I | 0] (one camera; a real KITTI P2 carries its offset from
+// camera 0 in the last column), exact to the last bit.
+std::string KittiCalibration(const PinholeCamera& k) {
+  char row[256];
+  std::snprintf(row, sizeof(row), "%.17g 0 %.17g 0 0 %.17g %.17g 0 0 0 1 0", k.fx, k.cx, k.fy,
+                k.cy);
+  std::string out;
+  for (int i = 0; i < 4; ++i) out += "P" + std::to_string(i) + ": " + row + "\n";
+  return out;
+}
+
+// KITTI poses.txt: world_from_cam as a row-major 3×4 per line.
+std::string KittiPoses(const SequenceGenerator& generator) {
+  std::ostringstream out;
+  char buffer[64];
+  for (const io::TimedPose& pose : generator.ground_truth()) {
+    const Mat4d m = pose.world_from_cam.matrix();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) {
+        std::snprintf(buffer, sizeof(buffer), "%.17g", m(r, c));
+        out << buffer << (r == 2 && c == 3 ? "\n" : " ");
+      }
+    }
   }
   return out.str();
 }
@@ -174,6 +211,8 @@ void WriteSequence(const fs::path& folder, const SynthOptions& options,
   } else if (format == "dso") {
     CreateFolder(folder / "images");
     CreateFolder(folder / "depth");
+  } else if (format == "kitti") {
+    CreateFolder(folder / "image_2");
   } else {
     CreateFolder(folder / "results");
   }
@@ -198,7 +237,8 @@ void WriteSequence(const fs::path& folder, const SynthOptions& options,
   calibration.input.width = k.width;
   calibration.input.height = k.height;
   calibration.output = UndistortSpec::None(k.width, k.height);
-  WriteDsoCameraFile((folder / "camera.txt").string(), calibration);
+  // KITTI's own calib.txt is the calibration there (written below).
+  if (format != "kitti") WriteDsoCameraFile((folder / "camera.txt").string(), calibration);
   const PhotometricOptions& photometric = resolved.photometric;
   if (photometric.response) {
     io::WriteTextFileAtomic(folder / "pcalib.txt",
@@ -211,6 +251,10 @@ void WriteSequence(const fs::path& folder, const SynthOptions& options,
                              std::to_string(resolved.seed) + " (world_from_cam)";
   if (format == "replica") {
     io::WriteTextFileAtomic(folder / "traj.txt", ReplicaTrajectory(generator));
+  } else if (format == "kitti") {
+    io::WriteTextFileAtomic(folder / "calib.txt", KittiCalibration(k));
+    io::WriteTextFileAtomic(folder / "poses.txt", KittiPoses(generator));
+    io::WriteTextFileAtomic(folder / "times.txt", KittiTimes(generator));
   } else {
     io::WriteTumTrajectory(folder / "groundtruth.txt", generator.ground_truth(), header);
     if (format == "tum") {

@@ -1,5 +1,5 @@
 #pragma once
-// Writes a synthetic sequence to a folder in one of three dataset layouts, which MGSO's
+// Writes a synthetic sequence to a folder in one of four dataset layouts, which MGSO's
 // dataset readers (and the original tools) load:
 //
 //   tum      rgb/<t>.png, depth/<t>.png (16-bit, 5000 per metre), rgb.txt, depth.txt
@@ -9,6 +9,8 @@
 //            groundtruth.txt, depth/%05d.png (5000 per metre).
 //   replica  results/frame%06d.jpg, results/depth%06d.png (16-bit, 6553.5 per metre),
 //            traj.txt (a row-major 4×4 world_from_cam per line), camera.txt.
+//   kitti    image_2/%06d.png, calib.txt (P0..P3 = K [I | 0]), times.txt (seconds),
+//            poses.txt (a row-major 3×4 world_from_cam per line); no depth, no camera.txt.
 //
 // Every layout also holds synth_config.yaml (the effective options, seed included), and,
 // when enabled, pcalib.txt (DSO's inverse response) and vignette.png (16-bit).

@@ -186,6 +186,41 @@ TEST(SequenceWriter, ReplicaLayout) {
   EXPECT_EQ(jpeg.width(), 64);
 }
 
+TEST(SequenceWriter, KittiLayout) {
+  mgso::testing::ScopedTempDir dir;
+  const fs::path out = dir.path() / "kitti";
+  const SynthOptions options = TinySequence("kitti");
+  WriteSequence(out, options);
+  EXPECT_EQ(CountFiles(out / "image_2"), 3);
+  EXPECT_TRUE(fs::exists(out / "image_2/000002.png"));
+  EXPECT_FALSE(fs::exists(out / "camera.txt"));  // calib.txt is the calibration
+  const SequenceGenerator generator(options);
+  const PinholeCamera& k = generator.camera();
+  const auto calib = DataLines(out / "calib.txt");
+  ASSERT_EQ(calib.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    const std::string label = "P" + std::to_string(i) + ":";
+    ASSERT_EQ(calib[i].text.rfind(label, 0), 0u) << calib[i].text;
+    io::TextLine numbers = calib[i];
+    numbers.text = numbers.text.substr(label.size());
+    const auto p = io::ParseNumbers(numbers, "calib.txt");
+    const std::vector<double> expected = {k.fx, 0, k.cx, 0, 0, k.fy, k.cy, 0, 0, 0, 1, 0};
+    EXPECT_EQ(p, expected);  // exact: %.17g
+  }
+  const auto times = DataLines(out / "times.txt");
+  const auto poses = DataLines(out / "poses.txt");
+  ASSERT_EQ(times.size(), 3u);
+  ASSERT_EQ(poses.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(io::ParseNumbers(times[i], "times.txt").at(0),
+                generator.ground_truth()[i].timestamp, 1e-6);
+    const auto m = io::ParseNumbers(poses[i], "poses.txt");
+    ASSERT_EQ(m.size(), 12u);
+    const Mat4d expected = generator.ground_truth()[i].world_from_cam.matrix();
+    for (int e = 0; e < 12; ++e) EXPECT_EQ(m[e], expected(e / 4, e % 4));
+  }
+}
+
 TEST(SequenceWriter, RefusesFoldersItDidNotWrite) {
   mgso::testing::ScopedTempDir dir;
   dir.WriteFile("mine/notes.txt", "keep me");
@@ -230,7 +265,7 @@ TEST(SynthOptions, ValidatesNamesAndSizes) {
   options.scene = "garage";
   EXPECT_THROW(options.Validate(), InputError);
   options = {};
-  options.format = "kitti";
+  options.format = "bundler";
   EXPECT_THROW(options.Validate(), InputError);
   options = {};
   options.frames = 0;

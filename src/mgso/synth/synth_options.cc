@@ -19,7 +19,7 @@ std::string JoinNames(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::vector<std::string> SequenceFormats() { return {"tum", "dso", "replica"}; }
+std::vector<std::string> SequenceFormats() { return {"tum", "dso", "replica", "kitti"}; }
 
 void SynthOptions::Validate() const {
   const auto scenes = SceneNames();

@@ -35,7 +35,7 @@ struct IntrinsicsOptions {
 
 struct SynthOptions {
   std::string scene = "room";  // see SceneNames()
-  std::string format = "tum";  // tum, dso or replica (see sequence_writer.h)
+  std::string format = "tum";  // tum, dso, replica or kitti (see sequence_writer.h)
   int frames = 300;
   int width = 640;
   int height = 480;

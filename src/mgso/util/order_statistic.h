@@ -34,7 +34,8 @@ inline float ValueOfRank(const float* values, int m, int k) {
   // Every lane that holds k has the same value; take the largest of them (−∞ elsewhere).
   const F16 picked = holds_k ? v : F16{} - kInfinity;
   float result = picked[0];
-  for (int j = 1; j < kMaxOrderStatisticValues; ++j) result = picked[j] > result ? picked[j] : result;
+  for (int j = 1; j < kMaxOrderStatisticValues; ++j)
+    result = picked[j] > result ? picked[j] : result;
   return result;
 }
 
