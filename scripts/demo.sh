@@ -7,7 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-scripts/build.sh
+# Only the binary: the tests and benchmarks are scripts/test.sh's (a third of the build).
+MGSO_TARGETS=mgso scripts/build.sh
 BUILD_DIR=${MGSO_BUILD_DIR:-build}
 MGSO="$BUILD_DIR/bin/mgso"
 "$MGSO" synth out/default
