@@ -8,8 +8,8 @@
 #include <benchmark/benchmark.h>
 
 #include "mgso/densify/delaunay_fill.h"
+#include "mgso/odometry/front_end/pixel_selector.h"
 #include "mgso/odometry/odometry_test_util.h"
-#include "mgso/odometry/pixel_selector.h"
 
 namespace mgso::densify {
 namespace {

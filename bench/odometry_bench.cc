@@ -5,10 +5,10 @@
 #include <benchmark/benchmark.h>
 
 #include "mgso/image/convert.h"
-#include "mgso/odometry/coarse_tracker.h"
-#include "mgso/odometry/frame.h"
-#include "mgso/odometry/initializer.h"
-#include "mgso/odometry/pixel_selector.h"
+#include "mgso/odometry/front_end/coarse_tracker.h"
+#include "mgso/odometry/front_end/frame.h"
+#include "mgso/odometry/front_end/initializer.h"
+#include "mgso/odometry/front_end/pixel_selector.h"
 #include "mgso/synth/sequence.h"
 
 namespace mgso::odometry {

@@ -12,7 +12,7 @@
 #include <numeric>
 #include <vector>
 
-#include "mgso/odometry/frame_preparer.h"
+#include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/odometry/odometry.h"
 #include "mgso/synth/synthetic_dataset.h"
 #include "mgso/util/timer.h"

@@ -22,7 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mgso/image/image_io.h"
-#include "mgso/odometry/frame_preparer.h"
+#include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/synth/synthetic_dataset.h"
 #include "mgso/system/odometry_run.h"
 #include "mgso/system/point_cloud_quality.h"

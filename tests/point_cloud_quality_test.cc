@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/odometry/frame_preparer.h"
+#include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/synth/synthetic_dataset.h"
 #include "mgso/system/odometry_run.h"
 

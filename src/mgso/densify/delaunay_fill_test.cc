@@ -12,8 +12,8 @@
 #include <gtest/gtest.h>
 
 #include "mgso/image/depth_map.h"
+#include "mgso/odometry/front_end/pixel_selector.h"
 #include "mgso/odometry/odometry_test_util.h"
-#include "mgso/odometry/pixel_selector.h"
 #include "mgso/util/error.h"
 
 namespace mgso::densify {

@@ -29,11 +29,11 @@
 #include <span>
 #include <vector>
 
-#include "mgso/odometry/immature_point.h"
-#include "mgso/odometry/keyframe_point_extension.h"
+#include "mgso/odometry/back_end/immature_point.h"
+#include "mgso/odometry/back_end/keyframe_point_extension.h"
+#include "mgso/odometry/back_end/window.h"
+#include "mgso/odometry/front_end/pixel_selector.h"
 #include "mgso/odometry/odometry_options.h"
-#include "mgso/odometry/pixel_selector.h"
-#include "mgso/odometry/window.h"
 
 namespace mgso::densify {
 

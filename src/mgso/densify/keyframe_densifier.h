@@ -24,7 +24,7 @@
 
 #include "mgso/densify/delaunay_fill.h"
 #include "mgso/densify/extra_points.h"
-#include "mgso/odometry/keyframe_point_extension.h"
+#include "mgso/odometry/back_end/keyframe_point_extension.h"
 #include "mgso/odometry/odometry_options.h"
 
 namespace mgso::densify {

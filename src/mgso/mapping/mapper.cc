@@ -18,7 +18,9 @@
 
 namespace mgso::mapping {
 
-struct Mapper::Keyframe {
+// What the 3DGS mapper keeps of an odometry keyframe to train on (its image pyramid, pose
+// and schedule); not the odometry's window Keyframe.
+struct Mapper::TrainingKeyframe {
   int id = 0;
   int frame_id = 0;
   double timestamp = 0.0;
@@ -40,7 +42,7 @@ struct Mapper::Segment {
   const splat::Gaussians& map() const { return trainer ? trainer->gaussians() : pending; }
 
   int id;
-  std::map<int, Keyframe> keyframes;
+  std::map<int, TrainingKeyframe> keyframes;
   TimesOfUseSampler sampler;
   splat::Gaussians pending;                 // the map until the first training step
   std::unique_ptr<splat::Trainer> trainer;  // from the first training step on
@@ -147,7 +149,8 @@ void Mapper::SeedPending() {
   pending.swap(pending_);
   for (const PendingSeed& p : pending) {
     Segment* segment = FindSegment(p.segment);
-    Keyframe* keyframe = segment == nullptr ? nullptr : FindKeyframe(*segment, p.keyframe_id);
+    TrainingKeyframe* keyframe =
+        segment == nullptr ? nullptr : FindKeyframe(*segment, p.keyframe_id);
     if (keyframe == nullptr) continue;
     SeedKeyframe(*segment, *keyframe, p.points, p.pass);
     if (p.pass == SeedPass::kFinal) {
@@ -177,7 +180,7 @@ void Mapper::HandleEvent(const odometry::SegmentStartEvent& event) {
 void Mapper::HandleEvent(const odometry::KeyframeEvent& event) {
   Segment& segment = GetOrCreateSegment(event.segment);
   current_segment_ = event.segment;
-  if (Keyframe* known = FindKeyframe(segment, event.keyframe_id)) {
+  if (TrainingKeyframe* known = FindKeyframe(segment, event.keyframe_id)) {
     UpdatePose(*known, event.world_from_cam);  // announced twice: keep the first image
     RequestSeed(segment.id, known->id, event.points, SeedPass::kUpdate);
     return;
@@ -191,7 +194,7 @@ void Mapper::HandleEvent(const odometry::KeyframeEvent& event) {
                                  std::to_string(camera_.height));
   }
   Stopwatch watch;
-  Keyframe keyframe;
+  TrainingKeyframe keyframe;
   keyframe.id = event.keyframe_id;
   keyframe.frame_id = event.frame_id;
   keyframe.timestamp = event.timestamp;
@@ -200,7 +203,7 @@ void Mapper::HandleEvent(const odometry::KeyframeEvent& event) {
   keyframe.sub_levels = CoarseLevels(*event.rgb, options_.pyramid.num_sub_levels());
   keyframe.schedule = PyramidSchedule(options_.pyramid.sub_level_uses);
   keyframe.seed_mask = SeedMask(camera_.width, camera_.height);
-  Keyframe& stored =
+  TrainingKeyframe& stored =
       segment.keyframes.emplace(event.keyframe_id, std::move(keyframe)).first->second;
   segment.sampler.Add(event.keyframe_id, options_.sampling.new_keyframe_uses);
   timing_.Add("event.keyframe", watch.ElapsedMs());
@@ -214,9 +217,9 @@ void Mapper::HandleEvent(const odometry::WindowUpdateEvent& event) {
     return;
   }
   // All poses first: every seeding pass of this update then sees the optimized window.
-  std::vector<std::pair<Keyframe*, const odometry::WindowUpdateEvent::Entry*>> known;
+  std::vector<std::pair<TrainingKeyframe*, const odometry::WindowUpdateEvent::Entry*>> known;
   for (const odometry::WindowUpdateEvent::Entry& entry : event.keyframes) {
-    Keyframe* keyframe = FindKeyframe(*segment, entry.keyframe_id);
+    TrainingKeyframe* keyframe = FindKeyframe(*segment, entry.keyframe_id);
     if (keyframe == nullptr) {
       ++stats_.unknown_keyframe_events;
       continue;
@@ -231,7 +234,8 @@ void Mapper::HandleEvent(const odometry::WindowUpdateEvent& event) {
 
 void Mapper::HandleEvent(const odometry::KeyframeFinalEvent& event) {
   Segment* segment = FindSegment(event.segment);
-  Keyframe* keyframe = segment == nullptr ? nullptr : FindKeyframe(*segment, event.keyframe_id);
+  TrainingKeyframe* keyframe =
+      segment == nullptr ? nullptr : FindKeyframe(*segment, event.keyframe_id);
   if (keyframe == nullptr) {
     ++stats_.unknown_keyframe_events;
     return;
@@ -263,19 +267,19 @@ const Mapper::Segment* Mapper::FindSegment(int segment) const {
   return it == segments_.end() ? nullptr : it->second.get();
 }
 
-Mapper::Keyframe* Mapper::FindKeyframe(Segment& segment, int keyframe_id) {
+Mapper::TrainingKeyframe* Mapper::FindKeyframe(Segment& segment, int keyframe_id) {
   const auto it = segment.keyframes.find(keyframe_id);
   return it == segment.keyframes.end() ? nullptr : &it->second;
 }
 
-void Mapper::UpdatePose(Keyframe& keyframe, const SE3d& world_from_cam) {
+void Mapper::UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam) {
   // Only the training view moves: the Gaussians seeded from the keyframe stay where they
   // are in the world, and training reconciles them with the refined poses.
   keyframe.world_from_cam = world_from_cam;
   ++stats_.pose_updates;
 }
 
-void Mapper::SeedKeyframe(Segment& segment, Keyframe& keyframe,
+void Mapper::SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
                           const std::vector<odometry::KeyframePoint>& points, SeedPass pass) {
   if (keyframe.final) return;
   SeedPassResult result = seeder_.Seed(segment.map(), keyframe.world_from_cam, points, pass,
@@ -342,7 +346,7 @@ void Mapper::EnsureTrainer(Segment& segment) {
   std::vector<float>().swap(segment.seeded_depths);
 }
 
-const float* Mapper::Target(const Keyframe& keyframe, int level) {
+const float* Mapper::Target(const TrainingKeyframe& keyframe, int level) {
   if (level > 0) return keyframe.sub_levels[static_cast<std::size_t>(level - 1)].data();
   const ImageRgb8& rgb = *keyframe.rgb;
   full_target_.resize(rgb.num_values());
@@ -378,7 +382,7 @@ bool Mapper::TrainStep(int segment_id) {
   Stopwatch watch;
   EnsureTrainer(*segment);
   const int keyframe_id = segment->sampler.Next();
-  Keyframe& keyframe = segment->keyframes.at(keyframe_id);
+  TrainingKeyframe& keyframe = segment->keyframes.at(keyframe_id);
   const int level = keyframe.schedule.NextLevel();
   ++keyframe.uses;
 
@@ -450,7 +454,7 @@ std::optional<MapperKeyframeInfo> Mapper::KeyframeInfo(int segment, int keyframe
   if (found == nullptr) return std::nullopt;
   const auto it = found->keyframes.find(keyframe_id);
   if (it == found->keyframes.end()) return std::nullopt;
-  const Keyframe& k = it->second;
+  const TrainingKeyframe& k = it->second;
   return MapperKeyframeInfo{
       k.id, k.frame_id, k.timestamp, k.world_from_cam, k.uses, k.schedule.PeekLevel(), k.final};
 }

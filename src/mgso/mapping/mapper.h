@@ -150,7 +150,7 @@ class Mapper {
   const PinholeCamera& camera() const { return camera_; }
 
  private:
-  struct Keyframe;
+  struct TrainingKeyframe;
   struct Segment;
 
   void HandleEvent(const odometry::FramePoseEvent& event);
@@ -166,16 +166,16 @@ class Mapper {
   Segment& GetOrCreateSegment(int segment);
   Segment* FindSegment(int segment);
   const Segment* FindSegment(int segment) const;
-  Keyframe* FindKeyframe(Segment& segment, int keyframe_id);
-  void UpdatePose(Keyframe& keyframe, const SE3d& world_from_cam);
-  void SeedKeyframe(Segment& segment, Keyframe& keyframe,
+  TrainingKeyframe* FindKeyframe(Segment& segment, int keyframe_id);
+  void UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam);
+  void SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
                     const std::vector<odometry::KeyframePoint>& points, SeedPass pass);
   void AddGaussians(Segment& segment, const splat::Gaussians& gaussians);
   bool CanTrain(const Segment& segment) const;
   void EnsureTrainer(Segment& segment);
   float SceneExtent(const Segment& segment) const;
   // The training target of a keyframe at a level: [H·W·3] in [0, 1].
-  const float* Target(const Keyframe& keyframe, int level);
+  const float* Target(const TrainingKeyframe& keyframe, int level);
 
   MapperOptions options_;
   PinholeCamera camera_;

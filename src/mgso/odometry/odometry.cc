@@ -8,13 +8,13 @@
 #include <mutex>
 #include <thread>
 
-#include "mgso/odometry/catch_up.h"
+#include "mgso/odometry/back_end/catch_up.h"
 #include "mgso/util/bounded_queue.h"
 #include "mgso/util/error.h"
 
 namespace mgso::odometry {
 
-// The back-end thread: pops tracked frames, runs the LocalMapper, and posts its outputs.
+// The back-end thread: pops tracked frames, runs the WindowBackEnd, and posts its outputs.
 // It never makes the tracker wait, and catches up when behind as DSO's mapping thread does
 // (CatchUpRule: traces skipped, in real time only the newest frame made a keyframe). The
 // densification runs after it on the point stage's thread (point_stage.h), which posts the
@@ -22,21 +22,21 @@ namespace mgso::odometry {
 // window's point budget shrinks at the last shedding level (BackEndBudget).
 struct Odometry::Worker {
   struct Message {
-    MapperInput input;
+    BackEndInput input;
     bool end_segment = false;
   };
-  Worker(LocalMapper* local_mapper, bool real_time, const std::string& point_thread_priority)
-      : mapper(local_mapper), realtime(real_time), inputs(256) {
+  Worker(WindowBackEnd* window_back_end, bool real_time, const std::string& point_thread_priority)
+      : back_end(window_back_end), realtime(real_time), inputs(256) {
     // The reference goes to the tracker as soon as the window optimization is done.
-    mapper->SetReferenceSink([this](TrackingReference reference) {
-      MapperOutput output;
+    back_end->SetReferenceSink([this](TrackingReference reference) {
+      BackEndOutput output;
       output.reference = std::move(reference);
       Post(std::move(output), /*processed=*/false);
     });
     // The densification's completed events, in order, whenever they are ready.
-    mapper->StartPointThread(
+    back_end->StartPointThread(
         [this](std::vector<OdometryEvent> events) {
-          MapperOutput output;
+          BackEndOutput output;
           output.events = std::move(events);
           Post(std::move(output), /*processed=*/false);
         },
@@ -45,12 +45,12 @@ struct Odometry::Worker {
   }
   ~Worker() { Stop(); }
   // Joins the back end, then lets the point stage finish what is queued (its last events
-  // land in `outputs`). Afterwards the mapper runs inline again.
+  // land in `outputs`). Afterwards the back end runs inline again.
   void Stop() {
     inputs.Close();
     if (thread.joinable()) thread.join();
-    mapper->StopPointThread();
-    mapper->SetReferenceSink(nullptr);  // references come back in Process's output again
+    back_end->StopPointThread();
+    back_end->SetReferenceSink(nullptr);  // references come back in Process's output again
   }
 
   // An exception ends the thread; the tracking thread rethrows it (Rethrow).
@@ -75,19 +75,19 @@ struct Odometry::Worker {
   void Loop() {
     CatchUpRule catch_up(realtime);
     while (std::optional<Message> message = inputs.Pop()) {
-      MapperOutput output;
+      BackEndOutput output;
       const std::size_t behind = inputs.size();
       if (message->end_segment) {
         catch_up.EndSegment();
-        mapper->EndSegment(&output.events);
+        back_end->EndSegment(&output.events);
       } else {
-        MapperInput& input = message->input;
+        BackEndInput& input = message->input;
         const CatchUpRule::Step step =
             catch_up.Next(input.is_keyframe, input.initialization != nullptr, behind);
         input.is_keyframe = step.keyframe;
         if (step.demoted) stats.demoted_keyframes.fetch_add(1, std::memory_order_relaxed);
         if (step.process) {
-          output = mapper->Process(input, Budget());
+          output = back_end->Process(input, Budget());
         } else {
           stats.skipped_traces.fetch_add(1, std::memory_order_relaxed);
         }
@@ -109,7 +109,7 @@ struct Odometry::Worker {
     return budget;
   }
 
-  void Post(MapperOutput output, bool processed) {
+  void Post(BackEndOutput output, bool processed) {
     {
       std::lock_guard lock(mutex);
       outputs.push_back(std::move(output));
@@ -129,15 +129,15 @@ struct Odometry::Worker {
     }
   }
 
-  LocalMapper* mapper;
+  WindowBackEnd* back_end;
   const bool realtime;
   BoundedQueue<Message> inputs;
   std::mutex mutex;
   std::condition_variable changed;
-  std::deque<MapperOutput> outputs;  // guarded by mutex
-  int pending = 0;                   // guarded by mutex: messages not yet processed
-  std::exception_ptr error;          // guarded by mutex
-  BackEndBudget system_budget;       // guarded by mutex: the system's load shedding
+  std::deque<BackEndOutput> outputs;  // guarded by mutex
+  int pending = 0;                    // guarded by mutex: messages not yet processed
+  std::exception_ptr error;           // guarded by mutex
+  BackEndBudget system_budget;        // guarded by mutex: the system's load shedding
   struct {
     std::atomic<int> demoted_keyframes{0};
     std::atomic<int> skipped_traces{0};
@@ -154,15 +154,15 @@ Odometry::Odometry(const OdometryOptions& options, PhotometricMode mode, bool th
       mode_(mode),
       threaded_(threaded),
       tracker_(options, mode),
-      mapper_(std::make_unique<LocalMapper>(options, mode, std::move(extension))) {
+      back_end_(std::make_unique<WindowBackEnd>(options, mode, std::move(extension))) {
   if (threaded_) {
-    worker_ = std::make_unique<Worker>(mapper_.get(), realtime, options.point_thread_priority);
+    worker_ = std::make_unique<Worker>(back_end_.get(), realtime, options.point_thread_priority);
   }
 }
 
 Odometry::~Odometry() = default;
 
-void Odometry::HandleMapperOutput(MapperOutput output, std::vector<OdometryEvent>* events) {
+void Odometry::HandleBackEndOutput(BackEndOutput output, std::vector<OdometryEvent>* events) {
   for (OdometryEvent& event : output.events) events->push_back(std::move(event));
   if (output.initialization_failed) {
     tracker_.RestartSegment();
@@ -176,10 +176,10 @@ void Odometry::DrainWorker(std::vector<OdometryEvent>* events, bool wait_for_ref
   std::unique_lock lock(worker_->mutex);
   while (true) {
     while (!worker_->outputs.empty()) {
-      MapperOutput output = std::move(worker_->outputs.front());
+      BackEndOutput output = std::move(worker_->outputs.front());
       worker_->outputs.pop_front();
       lock.unlock();
-      HandleMapperOutput(std::move(output), events);
+      HandleBackEndOutput(std::move(output), events);
       lock.lock();
     }
     // Waiting: for a reference while the tracker has none or its pending keyframe's.
@@ -209,12 +209,12 @@ void Odometry::AddFrame(std::shared_ptr<const PreparedFrame> frame,
   events->push_back(step.pose);
   if (step.segment_ended) events->push_back(SegmentStartEvent{tracker_.segment(), frame->id});
   if (!threaded_) {
-    if (step.segment_ended) mapper_->EndSegment(events);
-    if (step.to_mapper) HandleMapperOutput(mapper_->Process(*step.to_mapper), events);
+    if (step.segment_ended) back_end_->EndSegment(events);
+    if (step.to_back_end) HandleBackEndOutput(back_end_->Process(*step.to_back_end), events);
     return;
   }
-  if (step.segment_ended) worker_->Push({MapperInput{}, true});
-  if (step.to_mapper) worker_->Push({std::move(*step.to_mapper), false});
+  if (step.segment_ended) worker_->Push({BackEndInput{}, true});
+  if (step.to_back_end) worker_->Push({std::move(*step.to_back_end), false});
   // A new segment's next frame waits for the back end's first reference
   // (wait_for_first_reference) or tracks against the initializer's at once (DSO).
 }
@@ -229,23 +229,23 @@ void Odometry::Finish(std::vector<OdometryEvent>* events) {
                             [&] { return worker_->pending == 0 || worker_->error != nullptr; });
     }
     worker_->Rethrow();
-    worker_->Stop();  // joins both threads; the mapper is ours again
+    worker_->Stop();  // joins both threads; the back end is ours again
     DrainWorker(events, false);
-    if (std::exception_ptr error = mapper_->point_stage_error()) std::rethrow_exception(error);
+    if (std::exception_ptr error = back_end_->point_stage_error()) std::rethrow_exception(error);
     BackEndStats stats = back_end_stats();
     stats.cpu_s = worker_->cpu_s;
-    stats.points_cpu_s = mapper_->point_stage_stats().cpu_s;
+    stats.points_cpu_s = back_end_->point_stage_stats().cpu_s;
     worker_.reset();
     final_back_end_stats_ = stats;
   }
-  mapper_->EndSegment(events);
+  back_end_->EndSegment(events);
 }
 
 std::vector<TrajectoryEntry> Odometry::Trajectory() const {
   // The back end's keyframe list is the truth about which frames are keyframes (it may have
   // made a newer frame the keyframe than the one the tracker asked for, or finished a
   // segment after the tracker had moved on); a keyframe's pose is its window pose.
-  const auto& keyframes = mapper_->keyframes();
+  const auto& keyframes = back_end_->keyframes();
   std::map<std::pair<int, int>, int> keyframe_of_frame;  // (segment, frame id) -> keyframe
   std::map<int, std::vector<int>> keyframes_of_segment;
   for (int k = 0; k < static_cast<int>(keyframes.size()); ++k) {
@@ -277,7 +277,7 @@ std::vector<TrajectoryEntry> Odometry::Trajectory() const {
 
 std::vector<TrajectoryEntry> Odometry::KeyframeTrajectory() const {
   std::vector<TrajectoryEntry> out;
-  for (const LocalMapper::KeyframeRecord& k : mapper_->keyframes()) {
+  for (const WindowBackEnd::KeyframeRecord& k : back_end_->keyframes()) {
     out.push_back({k.frame_id, k.timestamp, k.segment, true, k.world_from_cam});
   }
   return out;
@@ -296,7 +296,7 @@ BackEndStats Odometry::back_end_stats() const {
     s.skipped_traces = worker_->stats.skipped_traces.load(std::memory_order_relaxed);
     s.throttled_frames = worker_->stats.throttled_frames.load(std::memory_order_relaxed);
     s.reduced_budget_frames = worker_->stats.reduced_budget_frames.load(std::memory_order_relaxed);
-    const PointStageStats points = mapper_->point_stage_stats();
+    const PointStageStats points = back_end_->point_stage_stats();
     s.skipped_point_traces = points.skipped_traces;
     s.throttled_point_events = points.throttled_events;
     s.densification_behind = points.behind;
@@ -319,8 +319,8 @@ OdometryStats Odometry::stats() const {
   s.lost = tracker_.lost();
   s.failed_initializations = tracker_.failed_initializations();
   if (!threaded_ || finished_) {
-    s.active_points = mapper_->active_points();
-    s.window_size = mapper_->window_size();
+    s.active_points = back_end_->active_points();
+    s.window_size = back_end_->window_size();
   }
   return s;
 }
@@ -328,8 +328,8 @@ OdometryStats Odometry::stats() const {
 TimingStats Odometry::timing() const {
   TimingStats merged = tracker_.timing();
   if (!threaded_ || finished_) {
-    merged.Merge(mapper_->timing());
-    merged.Merge(mapper_->point_timing());
+    merged.Merge(back_end_->timing());
+    merged.Merge(back_end_->point_timing());
   }
   return merged;
 }

@@ -12,17 +12,17 @@
 // segment with a new initializer, instead of stopping as DSO does.
 //
 // Thread ownership: AddFrame, Finish and the accessors belong to the caller's (tracking)
-// thread, which owns the FrameTracker. The LocalMapper (window, points, prior) belongs to
-// the mapping thread when threaded, and is called inside AddFrame otherwise. They exchange
-// only MapperInput (tracker → mapper, bounded queue) and MapperOutput (mapper → tracker:
+// thread, which owns the FrameTracker. The WindowBackEnd (window, points, prior) belongs to
+// the back-end thread when threaded, and is called inside AddFrame otherwise. They exchange
+// only BackEndInput (tracker → back end, bounded queue) and BackEndOutput (back end → tracker:
 // events and new tracking references) values.
 
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "mgso/odometry/frame_tracker.h"
-#include "mgso/odometry/local_mapper.h"
+#include "mgso/odometry/back_end/window_back_end.h"
+#include "mgso/odometry/front_end/frame_tracker.h"
 #include "mgso/odometry/odometry_events.h"
 #include "mgso/odometry/odometry_options.h"
 #include "mgso/util/timer.h"
@@ -77,7 +77,7 @@ class Odometry {
   // own after it (point_stage.h); otherwise everything runs inside AddFrame, in order, and
   // results repeat bit for bit.
   // `extension` (optional): MGSO's densification of the keyframes' point clouds, owned by
-  // the mapper (see KeyframePointExtension); it does not change the trajectory.
+  // the back end (see KeyframePointExtension); it does not change the trajectory.
   // `realtime` (threaded only): frames arrive at the camera's rate, and the back end
   // catches up by DSO's rule (only the newest frame becomes a keyframe; see Worker).
   Odometry(const OdometryOptions& options, PhotometricMode mode, bool threaded = false,
@@ -87,9 +87,9 @@ class Odometry {
   Odometry& operator=(const Odometry&) = delete;
 
   // Processes the next input frame (tracking thread); appends what happened to `events`
-  // (in threaded mode, with the mapper's events that arrived meanwhile).
+  // (in threaded mode, with the back end's events that arrived meanwhile).
   void AddFrame(std::shared_ptr<const PreparedFrame> frame, std::vector<OdometryEvent>* events);
-  // Waits for the mapper to finish its queue, then emits final events for the keyframes
+  // Waits for the back end to finish its queue, then emits final events for the keyframes
   // still in the window.
   void Finish(std::vector<OdometryEvent>* events);
 
@@ -119,14 +119,14 @@ class Odometry {
 
  private:
   struct Worker;
-  void HandleMapperOutput(MapperOutput output, std::vector<OdometryEvent>* events);
+  void HandleBackEndOutput(BackEndOutput output, std::vector<OdometryEvent>* events);
   void DrainWorker(std::vector<OdometryEvent>* events, bool wait_for_reference);
 
   OdometryOptions options_;
   PhotometricMode mode_;
   bool threaded_;
   FrameTracker tracker_;
-  std::unique_ptr<LocalMapper> mapper_;  // owned by the worker thread when threaded
+  std::unique_ptr<WindowBackEnd> back_end_;  // owned by the worker thread when threaded
   std::unique_ptr<Worker> worker_;
   bool finished_ = false;
   BackEndStats final_back_end_stats_;

@@ -6,12 +6,12 @@
 #include <vector>
 
 #include "mgso/odometry/affine_brightness.h"
-#include "mgso/odometry/coarse_tracker.h"
-#include "mgso/odometry/immature_point.h"
-#include "mgso/odometry/initializer.h"
-#include "mgso/odometry/keyframe_policy.h"
-#include "mgso/odometry/pixel_selector.h"
-#include "mgso/odometry/window_optimizer.h"
+#include "mgso/odometry/back_end/immature_point.h"
+#include "mgso/odometry/back_end/window_optimizer.h"
+#include "mgso/odometry/front_end/coarse_tracker.h"
+#include "mgso/odometry/front_end/initializer.h"
+#include "mgso/odometry/front_end/keyframe_policy.h"
+#include "mgso/odometry/front_end/pixel_selector.h"
 #include "mgso/util/options.h"
 
 namespace mgso::odometry {

@@ -11,8 +11,8 @@
 
 #include "mgso/image/convert.h"
 #include "mgso/image/depth_map.h"
-#include "mgso/odometry/frame.h"
-#include "mgso/odometry/reference_depth.h"
+#include "mgso/odometry/front_end/frame.h"
+#include "mgso/odometry/front_end/reference_depth.h"
 #include "mgso/synth/sequence.h"
 
 namespace mgso::odometry::testing {

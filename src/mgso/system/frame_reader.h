@@ -30,8 +30,8 @@
 #include <vector>
 
 #include "mgso/io/dataset.h"
-#include "mgso/odometry/frame.h"
-#include "mgso/odometry/frame_preparer.h"
+#include "mgso/odometry/front_end/frame.h"
+#include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/system/config.h"
 
 namespace mgso::system {

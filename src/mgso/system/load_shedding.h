@@ -15,7 +15,7 @@
 
 #include <array>
 
-#include "mgso/odometry/local_mapper.h"
+#include "mgso/odometry/back_end/window_back_end.h"
 
 namespace mgso::system {
 

@@ -8,7 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "mgso/eval/trajectory_metrics.h"
-#include "mgso/odometry/frame_preparer.h"
+#include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/util/error.h"
 
 namespace mgso::system {
