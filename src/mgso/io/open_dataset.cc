@@ -44,24 +44,26 @@ std::string FormatList() {
 void DatasetOptions::Validate() const {
   const bool known = format == "auto" || std::find(kDatasetFormats.begin(), kDatasetFormats.end(),
                                                    format) != kDatasetFormats.end();
-  Require(known, "format",
+  Require(known, "dataset.format",
           "'" + format + "' is not a dataset format; expected auto, " + FormatList());
-  Require(std::isfinite(gt_tolerance_s) && gt_tolerance_s >= 0, "gt_tolerance_s",
+  Require(std::isfinite(gt_tolerance_s) && gt_tolerance_s >= 0, "dataset.gt_tolerance_s",
           "must be a non-negative number of seconds");
-  Require(std::isfinite(fps) && fps >= 0 && fps <= 10000, "fps",
+  Require(std::isfinite(fps) && fps >= 0 && fps <= 10000, "dataset.fps",
           "must be a rate in Hz in (0, 10000], or 0 for the dataset's own");
-  Require(intrinsics.empty() || intrinsics.size() == 4 || intrinsics.size() == 8, "intrinsics",
+  Require(intrinsics.empty() || intrinsics.size() == 4 || intrinsics.size() == 8,
+          "dataset.intrinsics",
           "takes fx,fy,cx,cy or fx,fy,cx,cy,k1,k2,p1,p2 (" + std::to_string(intrinsics.size()) +
               " numbers given)");
-  for (double v : intrinsics) Require(std::isfinite(v), "intrinsics", "must be finite numbers");
+  for (double v : intrinsics)
+    Require(std::isfinite(v), "dataset.intrinsics", "must be finite numbers");
   if (!intrinsics.empty()) {
     Require(intrinsics[0] > 0 && intrinsics[1] > 0 && intrinsics[0] < 1e6 && intrinsics[1] < 1e6,
-            "intrinsics", "fx and fy must be positive focal lengths in pixels (below 1e6)");
+            "dataset.intrinsics", "fx and fy must be positive focal lengths in pixels (below 1e6)");
   }
-  Require(std::isfinite(fov_deg) && fov_deg >= 0 && fov_deg < 180, "fov_deg",
+  Require(std::isfinite(fov_deg) && fov_deg >= 0 && fov_deg < 180, "dataset.fov_deg",
           "must be a horizontal field of view in degrees in (0, 180), or 0 for none");
   const int given = !calibration.empty() + !intrinsics.empty() + (fov_deg > 0);
-  Require(given <= 1, "calibration",
+  Require(given <= 1, "dataset.calibration",
           "give one of a calibration file (--calib), --intrinsics and --fov, not several");
 }
 

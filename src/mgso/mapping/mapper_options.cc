@@ -1,8 +1,6 @@
 #include "mgso/mapping/mapper_options.h"
 
 #include <cmath>
-#include <functional>
-#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -14,26 +12,6 @@ namespace mgso::mapping {
 namespace {
 
 constexpr int kMaxSubLevels = 4;  // 1/16 of 640×480 is 40×30: coarser teaches nothing
-
-// The splat options name themselves "splat.<group>.<field>" (their place under `mgso
-// train`); under the mapper the same field is "mapping.<where>.<field>". Rewrites the
-// option name of an InputError from `validate` by the first matching prefix.
-void ValidateRenamed(const std::function<void()>& validate,
-                     std::initializer_list<std::pair<std::string_view, std::string_view>> renames) {
-  try {
-    validate();
-  } catch (const InputError& error) {
-    const std::string& source = error.source();
-    for (const auto& [from, to] : renames) {
-      const std::string prefix = "option " + std::string(from);
-      if (source.starts_with(prefix)) {
-        throw InputError("option " + std::string(to) + source.substr(prefix.size()),
-                         error.problem());
-      }
-    }
-    throw;
-  }
-}
 
 bool FiniteNonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
 
@@ -47,8 +25,7 @@ void ValidateSeeding(const SeedingOptions& seeding) {
           "must be finite and non-negative");
   Require(FiniteNonNegative(seeding.max_pixel_scale), "mapping.seeding.max_pixel_scale",
           "must be finite and non-negative");
-  ValidateRenamed([&] { seeding.gaussians.Validate(); },
-                  {{"splat.init.", "mapping.seeding.gaussians."}});
+  seeding.gaussians.Validate("mapping.seeding.gaussians.");
 }
 
 void ValidatePyramid(const PyramidOptions& pyramid) {
@@ -88,9 +65,7 @@ void MapperOptions::Validate() const {
           "mapping.extent.depth_factor", "must be finite and non-negative");
   Require(extent.camera_factor > 0.0 || extent.depth_factor > 0.0, "mapping.extent",
           "camera_factor and depth_factor cannot both be 0");
-  ValidateRenamed([&] { trainer.Validate(); },
-                  {{"splat.projection.", "mapping.trainer.render.projection."},
-                   {"splat.", "mapping.trainer."}});
+  trainer.Validate("mapping.trainer.");
 }
 
 }  // namespace mgso::mapping

@@ -20,7 +20,7 @@ mgso_add_library(NAME odometry
   DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::io nanoflann::nanoflann)
 
 mgso_add_test(NAME odometry
-  SRCS photometric_residual_test.cc pixel_jacobian_test.cc
+  SRCS odometry_options_test.cc photometric_residual_test.cc pixel_jacobian_test.cc
        front_end/coarse_tracker_test.cc front_end/frame_test.cc front_end/initializer_test.cc
        front_end/keyframe_policy_test.cc front_end/motion_hypotheses_test.cc
        front_end/pixel_selector_test.cc

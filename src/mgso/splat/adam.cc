@@ -48,22 +48,20 @@ bool SameShape(const Gaussians& a, const Gaussians& b) {
 
 }  // namespace
 
-void AdamOptions::Validate() const {
-  Require(std::isfinite(position_lr_init) && position_lr_init > 0, "splat.adam.position_lr_init",
+void AdamOptions::Validate(std::string_view at) const {
+  Require(std::isfinite(position_lr_init) && position_lr_init > 0, at, "position_lr_init",
           "must be positive (the schedule is log-linear)");
-  Require(std::isfinite(position_lr_final) && position_lr_final > 0, "splat.adam.position_lr_final",
+  Require(std::isfinite(position_lr_final) && position_lr_final > 0, at, "position_lr_final",
           "must be positive (the schedule is log-linear)");
-  Require(position_lr_steps > 0, "splat.adam.position_lr_steps", "must be positive");
-  Require(NonNegativeRate(color_lr), "splat.adam.color_lr", "must be finite and non-negative");
-  Require(NonNegativeRate(sh_rest_lr), "splat.adam.sh_rest_lr", "must be finite and non-negative");
-  Require(NonNegativeRate(opacity_lr), "splat.adam.opacity_lr", "must be finite and non-negative");
-  Require(NonNegativeRate(log_scale_lr), "splat.adam.log_scale_lr",
-          "must be finite and non-negative");
-  Require(NonNegativeRate(rotation_lr), "splat.adam.rotation_lr",
-          "must be finite and non-negative");
-  Require(beta1 >= 0 && beta1 < 1, "splat.adam.beta1", "must be in [0, 1)");
-  Require(beta2 >= 0 && beta2 < 1, "splat.adam.beta2", "must be in [0, 1)");
-  Require(std::isfinite(eps) && eps > 0, "splat.adam.eps", "must be positive");
+  Require(position_lr_steps > 0, at, "position_lr_steps", "must be positive");
+  Require(NonNegativeRate(color_lr), at, "color_lr", "must be finite and non-negative");
+  Require(NonNegativeRate(sh_rest_lr), at, "sh_rest_lr", "must be finite and non-negative");
+  Require(NonNegativeRate(opacity_lr), at, "opacity_lr", "must be finite and non-negative");
+  Require(NonNegativeRate(log_scale_lr), at, "log_scale_lr", "must be finite and non-negative");
+  Require(NonNegativeRate(rotation_lr), at, "rotation_lr", "must be finite and non-negative");
+  Require(beta1 >= 0 && beta1 < 1, at, "beta1", "must be in [0, 1)");
+  Require(beta2 >= 0 && beta2 < 1, at, "beta2", "must be in [0, 1)");
+  Require(std::isfinite(eps) && eps > 0, at, "eps", "must be positive");
 }
 
 Adam::Adam(const AdamOptions& options, float scene_extent)

@@ -1,4 +1,5 @@
 #pragma once
+#include <string_view>
 // Adam over the flat Gaussian store (Kingma and Ba 2015, with PyTorch's bias correction and
 // 3DGS's per-parameter learning rates and eps 1e-15).
 //
@@ -45,7 +46,9 @@ struct AdamOptions {
     v("eps", eps);
   }
   // Throws InputError naming "splat.adam.<field>".
-  void Validate() const;
+  // Errors name the options as `at` + field, their place in the configuration (default:
+  // `mgso train`'s).
+  void Validate(std::string_view at = "splat.adam.") const;
 };
 
 class Adam {

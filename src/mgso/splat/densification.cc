@@ -87,32 +87,30 @@ void RotateByQuaternion(const float* q, const double v[3], double out[3]) {
 // ---------------------------------------------------------------------------------------
 // Options and statistics.
 
-void DensificationOptions::Validate() const {
-  Require(strategy == "3dgs" || strategy == "absgs", "splat.densification.strategy",
+void DensificationOptions::Validate(std::string_view at) const {
+  Require(strategy == "3dgs" || strategy == "absgs", at, "strategy",
           "must be '3dgs' or 'absgs', got '" + strategy + "'");
-  Require(interval > 0, "splat.densification.interval", "must be positive");
-  Require(start_iteration >= 0, "splat.densification.start_iteration", "must be non-negative");
-  Require(stop_iteration >= start_iteration, "splat.densification.stop_iteration",
+  Require(interval > 0, at, "interval", "must be positive");
+  Require(start_iteration >= 0, at, "start_iteration", "must be non-negative");
+  Require(stop_iteration >= start_iteration, at, "stop_iteration",
           "must not be below start_iteration");
-  Require(FiniteNonNegative(grad_threshold), "splat.densification.grad_threshold",
+  Require(FiniteNonNegative(grad_threshold), at, "grad_threshold",
           "must be finite and non-negative");
-  Require(FiniteNonNegative(abs_grad_threshold), "splat.densification.abs_grad_threshold",
+  Require(FiniteNonNegative(abs_grad_threshold), at, "abs_grad_threshold",
           "must be finite and non-negative");
-  Require(FiniteNonNegative(percent_dense), "splat.densification.percent_dense",
-          "must be finite and non-negative");
-  Require(min_opacity >= 0 && min_opacity < 1, "splat.densification.min_opacity",
-          "must be in [0, 1)");
-  Require(FiniteNonNegative(max_screen_radius), "splat.densification.max_screen_radius",
+  Require(FiniteNonNegative(percent_dense), at, "percent_dense", "must be finite and non-negative");
+  Require(min_opacity >= 0 && min_opacity < 1, at, "min_opacity", "must be in [0, 1)");
+  Require(FiniteNonNegative(max_screen_radius), at, "max_screen_radius",
           "must be finite and non-negative (0 = off)");
-  Require(FiniteNonNegative(max_world_size), "splat.densification.max_world_size",
+  Require(FiniteNonNegative(max_world_size), at, "max_world_size",
           "must be finite and non-negative (0 = off)");
-  Require(opacity_reset_interval >= 0, "splat.densification.opacity_reset_interval",
+  Require(opacity_reset_interval >= 0, at, "opacity_reset_interval",
           "must be non-negative (0 = off)");
-  Require(opacity_reset_value > 0 && opacity_reset_value < 1,
-          "splat.densification.opacity_reset_value", "must be in (0, 1)");
-  Require(split_count >= 1, "splat.densification.split_count", "must be at least 1");
-  Require(std::isfinite(split_scale_factor) && split_scale_factor > 0,
-          "splat.densification.split_scale_factor", "must be positive");
+  Require(opacity_reset_value > 0 && opacity_reset_value < 1, at, "opacity_reset_value",
+          "must be in (0, 1)");
+  Require(split_count >= 1, at, "split_count", "must be at least 1");
+  Require(std::isfinite(split_scale_factor) && split_scale_factor > 0, at, "split_scale_factor",
+          "must be positive");
 }
 
 DensificationStrategy DensificationOptions::strategy_kind() const {

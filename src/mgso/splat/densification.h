@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mgso/splat/adam.h"
@@ -84,7 +85,9 @@ struct DensificationOptions {
     v("seed", seed);
   }
   // Throws InputError naming "splat.densification.<field>".
-  void Validate() const;
+  // Errors name the options as `at` + field, their place in the configuration (default:
+  // `mgso train`'s).
+  void Validate(std::string_view at = "splat.densification.") const;
   // The parsed `strategy` (call after Validate).
   DensificationStrategy strategy_kind() const;
 };

@@ -276,11 +276,11 @@ void SsimRow(const float* __restrict mu_x, const float* __restrict mu_y,
 
 }  // namespace
 
-void ImageLossOptions::Validate() const {
-  Require(std::isfinite(ssim_weight) && ssim_weight >= 0.0f && ssim_weight <= 1.0f,
-          "splat.loss.ssim_weight", "must be in [0, 1]");
-  Require(window >= 1 && window % 2 == 1, "splat.loss.window", "must be a positive odd number");
-  Require(std::isfinite(sigma) && sigma > 0.0f, "splat.loss.sigma", "must be positive");
+void ImageLossOptions::Validate(std::string_view at) const {
+  Require(std::isfinite(ssim_weight) && ssim_weight >= 0.0f && ssim_weight <= 1.0f, at,
+          "ssim_weight", "must be in [0, 1]");
+  Require(window >= 1 && window % 2 == 1, at, "window", "must be a positive odd number");
+  Require(std::isfinite(sigma) && sigma > 0.0f, at, "sigma", "must be positive");
 }
 
 std::vector<float> GaussianWindow(int window, float sigma) {

@@ -25,6 +25,7 @@
 // Images are row-major floats with interleaved channels, [H·W·C] (raster_types.h).
 
 #include <functional>
+#include <string_view>
 #include <vector>
 
 namespace mgso {
@@ -44,7 +45,10 @@ struct ImageLossOptions {
     v("window", window);
     v("sigma", sigma);
   }
-  void Validate() const;  // throws InputError naming "splat.loss.<field>"
+  // Errors name the options as `at` + field, their place in the configuration (default:
+  // `mgso train`'s).
+  void Validate(
+      std::string_view at = "splat.loss.") const;  // throws InputError naming "splat.loss.<field>"
 };
 
 // The normalized 1-D Gaussian g[k] ∝ exp(−(k − r)² / (2σ²)), k = 0 … window − 1,

@@ -28,13 +28,13 @@ using PointTree =
 
 }  // namespace
 
-void InitializationOptions::Validate() const {
-  Require(initial_opacity > 0.0f && initial_opacity < 1.0f, "splat.init.initial_opacity",
+void InitializationOptions::Validate(std::string_view at) const {
+  Require(initial_opacity > 0.0f && initial_opacity < 1.0f, at, "initial_opacity",
           "must be in (0, 1)");
-  Require(neighbours >= 1, "splat.init.neighbours", "must be at least 1");
-  Require(min_scale > 0.0f, "splat.init.min_scale", "must be positive");
-  Require(max_scale >= 0.0f, "splat.init.max_scale", "must be non-negative");
-  Require(sh_degree >= 0 && sh_degree <= 3, "splat.init.sh_degree", "must be in [0, 3]");
+  Require(neighbours >= 1, at, "neighbours", "must be at least 1");
+  Require(min_scale > 0.0f, at, "min_scale", "must be positive");
+  Require(max_scale >= 0.0f, at, "max_scale", "must be non-negative");
+  Require(sh_degree >= 0 && sh_degree <= 3, at, "sh_degree", "must be in [0, 3]");
 }
 
 // GCC 12 reports a null dereference inside nanoflann's index construction (an inlined

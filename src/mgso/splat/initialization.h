@@ -4,6 +4,7 @@
 // identity rotation, opacity 0.1, f_dc = (rgb − 0.5)/C0.
 
 #include <cstdint>
+#include <string_view>
 #include <vector>
 
 #include "mgso/geometry/types.h"
@@ -27,7 +28,9 @@ struct InitializationOptions {
     v("max_scale", max_scale);
     v("sh_degree", sh_degree);
   }
-  void Validate() const;
+  // Errors name the options as `at` + field, their place in the configuration (default:
+  // `mgso train`'s).
+  void Validate(std::string_view at = "gaussians.") const;
 };
 
 // rgb in [0, 1]. The neighbours are searched among `positions` alone.

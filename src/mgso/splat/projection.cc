@@ -13,15 +13,12 @@
 
 namespace mgso::splat {
 
-void ProjectionOptions::Validate() const {
-  Require(std::isfinite(near_plane) && near_plane > 0, "splat.projection.near_plane",
-          "must be positive");
-  Require(far_plane > near_plane, "splat.projection.far_plane", "must exceed near_plane");
-  Require(std::isfinite(dilation) && dilation >= 0, "splat.projection.dilation",
-          "must be non-negative");
-  Require(std::isfinite(fov_clamp) && fov_clamp > 0, "splat.projection.fov_clamp",
-          "must be positive");
-  Require(min_alpha > 0 && min_alpha < 1, "splat.projection.min_alpha", "must be in (0, 1)");
+void ProjectionOptions::Validate(std::string_view at) const {
+  Require(std::isfinite(near_plane) && near_plane > 0, at, "near_plane", "must be positive");
+  Require(far_plane > near_plane, at, "far_plane", "must exceed near_plane");
+  Require(std::isfinite(dilation) && dilation >= 0, at, "dilation", "must be non-negative");
+  Require(std::isfinite(fov_clamp) && fov_clamp > 0, at, "fov_clamp", "must be positive");
+  Require(min_alpha > 0 && min_alpha < 1, at, "min_alpha", "must be in (0, 1)");
 }
 
 // ---------------------------------------------------------------------------------------

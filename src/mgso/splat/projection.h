@@ -1,4 +1,5 @@
 #pragma once
+#include <string_view>
 // The projection stage of the splatting engine: each Gaussian of the map to the screen
 // (EWA splatting, reference/gaussian_splatting.md §1), and the hand-written VJP back to the
 // map's parameters (§2 "From 2D to 3D").
@@ -54,7 +55,9 @@ struct ProjectionOptions {
     v("min_alpha", min_alpha);
   }
   // Throws InputError naming "splat.projection.<field>".
-  void Validate() const;
+  // Errors name the options as `at` + field, their place in the configuration (default:
+  // `mgso train`'s).
+  void Validate(std::string_view at = "splat.render.projection.") const;
 };
 
 // Projects every Gaussian of the map into the view and fills every row of *out (resized to

@@ -166,7 +166,8 @@ TEST(ProjectionOptions, ValidateNamesTheBadField) {
       options.Validate();
       ADD_FAILURE() << field << " was accepted";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("splat.projection." + field), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("option splat.render.projection." + field),
+                std::string::npos)
           << e.what();
     }
   }

@@ -5,13 +5,13 @@
 
 namespace mgso::splat {
 
-void RenderOptions::Validate() const {
-  projection.Validate();
-  Require(num_threads >= 0, "splat.render.num_threads", "must be non-negative");
-  Require(projection.min_alpha == raster.min_alpha, "splat.render.projection.min_alpha",
+void RenderOptions::Validate(std::string_view at) const {
+  projection.Validate(std::string(at) + "projection.");
+  Require(num_threads >= 0, at, "num_threads", "must be non-negative");
+  Require(projection.min_alpha == raster.min_alpha, at, "projection.min_alpha",
           "must equal the rasterizer's α threshold (culling and compositing agree)");
   for (float c : raster.background) {
-    Require(c >= 0.0f && c <= 1.0f, "splat.render.background", "must be in [0, 1]");
+    Require(c >= 0.0f && c <= 1.0f, at, "background", "must be in [0, 1]");
   }
 }
 

@@ -1,4 +1,5 @@
 #pragma once
+#include <string_view>
 // One view through the whole differentiable pipeline: projection (EWA) → tile rasterizer →
 // images, and back: pixel gradients → rasterizer backward → projection VJP → gradients of
 // the map's parameters. The intermediate buffers live here and are reused across calls, so
@@ -33,7 +34,9 @@ struct RenderOptions {
     v("background_g", raster.background[1]);
     v("background_b", raster.background[2]);
   }
-  void Validate() const;
+  // Errors name the options as `at` + field, their place in the configuration (default:
+  // `mgso train`'s).
+  void Validate(std::string_view at = "splat.render.") const;
 };
 
 class Renderer {

@@ -1,16 +1,18 @@
 #include "mgso/splat/trainer.h"
 
+#include <string>
 #include <utility>
 
 #include "mgso/util/error.h"
 
 namespace mgso::splat {
 
-void TrainerOptions::Validate() const {
-  render.Validate();
-  loss.Validate();
-  adam.Validate();
-  densification.Validate();
+void TrainerOptions::Validate(std::string_view at) const {
+  const std::string prefix(at);
+  render.Validate(prefix + "render.");
+  loss.Validate(prefix + "loss.");
+  adam.Validate(prefix + "adam.");
+  densification.Validate(prefix + "densification.");
 }
 
 Trainer::Trainer(TrainerOptions options, Gaussians initial, float scene_extent)

@@ -7,6 +7,7 @@
 //
 // Not thread-safe: owned by the thread that trains.
 
+#include <string_view>
 #include <vector>
 
 #include "mgso/splat/adam.h"
@@ -31,7 +32,9 @@ struct TrainerOptions {
     v("adam", adam);
     v("densification", densification);
   }
-  void Validate() const;
+  // Errors name the options as `at` + field, their place in the configuration (default:
+  // `mgso train`'s).
+  void Validate(std::string_view at = "splat.") const;
 };
 
 struct TrainStepStats {

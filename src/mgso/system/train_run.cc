@@ -205,8 +205,8 @@ std::vector<int> EvaluationIterations(const TrainConfig& config) {
 
 void TrainConfig::Validate() const {
   dataset.Validate();
-  trainer.Validate();
-  gaussians.Validate();
+  trainer.Validate("splat.");
+  gaussians.Validate("gaussians.");
   Require(iterations >= 0, "iterations", "must be non-negative");
   Require(init == "depth" || init == "random" || init.ends_with(".ply"), "init",
           "must be depth, random or a .ply file");

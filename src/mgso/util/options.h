@@ -172,9 +172,16 @@ void ApplyOverrides(Options& options, const std::vector<std::string>& assignment
   }
 }
 
-// Helper for Validate(): throws InputError("<name>", "<problem>") unless ok.
+// Helper for Validate(): throws InputError("option <name>", "<problem>") unless ok. `name` is
+// the path a user types (`odometry.window.max_iterations`, as in config.yaml and --set).
 inline void Require(bool ok, std::string_view name, std::string_view problem) {
   if (!ok) throw InputError("option " + std::string(name), std::string(problem));
+}
+// The same for an options group that appears in more than one place: `at` is its path
+// ("odometry.initializer.selector."), `field` the field's name.
+inline void Require(bool ok, std::string_view at, std::string_view field,
+                    std::string_view problem) {
+  if (!ok) throw InputError("option " + std::string(at) + std::string(field), std::string(problem));
 }
 
 }  // namespace mgso

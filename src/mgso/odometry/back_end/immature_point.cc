@@ -55,28 +55,31 @@ const char* TraceStatusName(TraceStatus status) {
 }
 
 void TraceOptions::Validate() const {
-  Require(max_pixel_search > 0, "trace.max_pixel_search", "must be positive");
-  Require(slack_interval >= 0, "trace.slack_interval", "must be non-negative");
-  Require(min_improvement_factor > 0, "trace.min_improvement_factor", "must be positive");
-  Require(step_size > 0, "trace.step_size", "must be positive");
-  Require(max_steps >= 1 && max_steps <= kMaxTraceSteps, "trace.max_steps", "must be in [1, 99]");
-  Require(min_test_radius >= 0, "trace.min_test_radius", "must be non-negative");
-  Require(gn_iterations >= 0, "trace.gn_iterations", "must be non-negative");
-  Require(gn_threshold >= 0, "trace.gn_threshold", "must be non-negative");
-  Require(gn_max_step > 0, "trace.gn_max_step", "must be positive");
-  Require(outlier_slack > 0, "trace.outlier_slack", "must be positive");
-  Require(border >= kPatternPadding, "trace.border", "must be at least the pattern's radius (2)");
-  Require(min_scale_change > 0 && min_scale_change < max_scale_change, "trace.min_scale_change",
-          "must be positive and below trace.max_scale_change");
+  Require(max_pixel_search > 0, "odometry.trace.max_pixel_search", "must be positive");
+  Require(slack_interval >= 0, "odometry.trace.slack_interval", "must be non-negative");
+  Require(min_improvement_factor > 0, "odometry.trace.min_improvement_factor", "must be positive");
+  Require(step_size > 0, "odometry.trace.step_size", "must be positive");
+  Require(max_steps >= 1 && max_steps <= kMaxTraceSteps, "odometry.trace.max_steps",
+          "must be in [1, 99]");
+  Require(min_test_radius >= 0, "odometry.trace.min_test_radius", "must be non-negative");
+  Require(gn_iterations >= 0, "odometry.trace.gn_iterations", "must be non-negative");
+  Require(gn_threshold >= 0, "odometry.trace.gn_threshold", "must be non-negative");
+  Require(gn_max_step > 0, "odometry.trace.gn_max_step", "must be positive");
+  Require(outlier_slack > 0, "odometry.trace.outlier_slack", "must be positive");
+  Require(border >= kPatternPadding, "odometry.trace.border",
+          "must be at least the pattern's radius (2)");
+  Require(min_scale_change > 0 && min_scale_change < max_scale_change,
+          "odometry.trace.min_scale_change", "must be positive and below trace.max_scale_change");
 }
 
 void ActivationOptions::Validate() const {
-  Require(iterations >= 0, "activation.iterations", "must be non-negative");
-  Require(min_hessian >= 0, "activation.min_hessian", "must be non-negative");
-  Require(min_inliers >= 0, "activation.min_inliers", "must be non-negative");
-  Require(initial_lambda >= 0, "activation.initial_lambda", "must be non-negative");
-  Require(first_outlier_slack >= 1, "activation.first_outlier_slack", "must be at least 1");
-  Require(convergence >= 0, "activation.convergence", "must be non-negative");
+  Require(iterations >= 0, "odometry.activation.iterations", "must be non-negative");
+  Require(min_hessian >= 0, "odometry.activation.min_hessian", "must be non-negative");
+  Require(min_inliers >= 0, "odometry.activation.min_inliers", "must be non-negative");
+  Require(initial_lambda >= 0, "odometry.activation.initial_lambda", "must be non-negative");
+  Require(first_outlier_slack >= 1, "odometry.activation.first_outlier_slack",
+          "must be at least 1");
+  Require(convergence >= 0, "odometry.activation.convergence", "must be non-negative");
 }
 
 HostToTarget HostToTarget::Make(const SE3d& target_from_host, const PinholeCamera& camera,

@@ -12,13 +12,13 @@
 namespace mgso::odometry {
 
 void WindowOptimizerOptions::Validate() const {
-  Require(min_iterations >= 0 && max_iterations >= min_iterations, "window.max_iterations",
+  Require(min_iterations >= 0 && max_iterations >= min_iterations, "odometry.window.max_iterations",
           "must be at least min_iterations");
-  Require(max_iterations_small >= 1, "window.max_iterations_small", "must be at least 1");
-  Require(lambda >= 0, "window.lambda", "must be non-negative");
-  Require(convergence_factor > 0, "window.convergence_factor", "must be positive");
+  Require(max_iterations_small >= 1, "odometry.window.max_iterations_small", "must be at least 1");
+  Require(lambda >= 0, "odometry.window.lambda", "must be non-negative");
+  Require(convergence_factor > 0, "odometry.window.convergence_factor", "must be positive");
   Require(marginalization_weight > 0 && marginalization_weight <= 1,
-          "window.marginalization_weight", "must be in (0, 1]");
+          "odometry.window.marginalization_weight", "must be in (0, 1]");
 }
 
 void MarginalizationPrior::AddFrame() {

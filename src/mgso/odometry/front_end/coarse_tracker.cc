@@ -11,19 +11,19 @@
 namespace mgso::odometry {
 
 void CoarseTrackerOptions::Validate() const {
-  Require(!iterations.empty(), "tracker.iterations", "needs at least one level");
-  for (int n : iterations) Require(n >= 0, "tracker.iterations", "must be non-negative");
-  Require(initial_lambda > 0, "tracker.initial_lambda", "must be positive");
-  Require(huber > 0, "tracker.huber", "must be positive");
-  Require(cutoff > huber, "tracker.cutoff", "must exceed the Huber threshold");
-  Require(max_cutoff_factor >= 1, "tracker.max_cutoff_factor", "must be at least 1");
-  Require(abort_factor >= 1, "tracker.abort_factor", "must be at least 1");
-  Require(retrack_threshold >= 1, "tracker.retrack_threshold", "must be at least 1");
-  Require(min_inlier_fraction >= 0 && min_inlier_fraction <= 1, "tracker.min_inlier_fraction",
-          "must be in [0, 1]");
-  Require(min_points >= 1, "tracker.min_points", "must be at least 1");
+  Require(!iterations.empty(), "odometry.tracker.iterations", "needs at least one level");
+  for (int n : iterations) Require(n >= 0, "odometry.tracker.iterations", "must be non-negative");
+  Require(initial_lambda > 0, "odometry.tracker.initial_lambda", "must be positive");
+  Require(huber > 0, "odometry.tracker.huber", "must be positive");
+  Require(cutoff > huber, "odometry.tracker.cutoff", "must exceed the Huber threshold");
+  Require(max_cutoff_factor >= 1, "odometry.tracker.max_cutoff_factor", "must be at least 1");
+  Require(abort_factor >= 1, "odometry.tracker.abort_factor", "must be at least 1");
+  Require(retrack_threshold >= 1, "odometry.tracker.retrack_threshold", "must be at least 1");
+  Require(min_inlier_fraction >= 0 && min_inlier_fraction <= 1,
+          "odometry.tracker.min_inlier_fraction", "must be in [0, 1]");
+  Require(min_points >= 1, "odometry.tracker.min_points", "must be at least 1");
   Require(scale_translation > 0 && scale_rotation > 0 && scale_a > 0 && scale_b > 0,
-          "tracker.scale_*", "must be positive");
+          "odometry.tracker.scale_*", "must be positive");
 }
 
 CoarseTracker::CoarseTracker(const Options& options, PhotometricMode mode)

@@ -96,52 +96,56 @@ constexpr float kUnlimitedStep = 1e10f;
 }  // namespace
 
 void InitializerOptions::Validate() const {
-  Require(point_density > 0 && point_density <= 1, "initializer.point_density",
+  Require(point_density > 0 && point_density <= 1, "odometry.initializer.point_density",
           "must be in (0, 1]");
-  Require(threshold_factor > 0, "initializer.threshold_factor", "must be positive");
+  Require(threshold_factor > 0, "odometry.initializer.threshold_factor", "must be positive");
   for (double d : coarse_densities) {
-    Require(d > 0, "initializer.coarse_densities", "must be positive");
+    Require(d > 0, "odometry.initializer.coarse_densities", "must be positive");
   }
-  Require(coarse_gradient_threshold >= 0, "initializer.coarse_gradient_threshold",
+  Require(coarse_gradient_threshold >= 0, "odometry.initializer.coarse_gradient_threshold",
           "must be non-negative");
-  Require(coarse_initial_cell >= 1, "initializer.coarse_initial_cell", "must be at least 1");
+  Require(coarse_initial_cell >= 1, "odometry.initializer.coarse_initial_cell",
+          "must be at least 1");
   Require(max_levels >= 1 && max_levels <= static_cast<int>(coarse_densities.size()) + 1,
-          "initializer.max_levels", "must be in [1, 1 + size of coarse_densities]");
-  Require(neighbours >= 1 && neighbours <= kMaxOrderStatisticValues, "initializer.neighbours",
-          "must be in [1, 16]");
-  Require(!iterations.empty(), "initializer.iterations", "needs at least one level");
-  for (int n : iterations) Require(n >= 0, "initializer.iterations", "must be non-negative");
-  Require(!iterations_before_snap.empty(), "initializer.iterations_before_snap",
+          "odometry.initializer.max_levels", "must be in [1, 1 + size of coarse_densities]");
+  Require(neighbours >= 1 && neighbours <= kMaxOrderStatisticValues,
+          "odometry.initializer.neighbours", "must be in [1, 16]");
+  Require(!iterations.empty(), "odometry.initializer.iterations", "needs at least one level");
+  for (int n : iterations)
+    Require(n >= 0, "odometry.initializer.iterations", "must be non-negative");
+  Require(!iterations_before_snap.empty(), "odometry.initializer.iterations_before_snap",
           "needs at least one level");
   for (int n : iterations_before_snap) {
-    Require(n >= 0, "initializer.iterations_before_snap", "must be non-negative");
+    Require(n >= 0, "odometry.initializer.iterations_before_snap", "must be non-negative");
   }
-  Require(initial_lambda > 0, "initializer.initial_lambda", "must be positive");
-  Require(min_lambda > 0 && min_lambda <= max_lambda, "initializer.min_lambda",
+  Require(initial_lambda > 0, "odometry.initializer.initial_lambda", "must be positive");
+  Require(min_lambda > 0 && min_lambda <= max_lambda, "odometry.initializer.min_lambda",
           "must be positive and at most max_lambda");
-  Require(convergence >= 0, "initializer.convergence", "must be non-negative");
-  Require(min_relative_decrease >= 0, "initializer.min_relative_decrease", "must be non-negative");
-  Require(max_rejections >= 1, "initializer.max_rejections", "must be at least 1");
-  Require(min_idepth > 0 && min_idepth < max_idepth, "initializer.min_idepth",
-          "must be positive and below max_idepth");
-  Require(max_pixel_step > 0, "initializer.max_pixel_step", "must be positive");
-  Require(huber > 0, "initializer.huber", "must be positive");
-  Require(outlier_energy > 0, "initializer.outlier_energy", "must be positive");
-  Require(alpha_weight >= 0, "initializer.alpha_weight", "must be non-negative");
-  Require(alpha_snap > 0, "initializer.alpha_snap", "must be positive");
-  Require(regularization_weight >= 0 && regularization_weight <= 1,
-          "initializer.regularization_weight", "must be in [0, 1]");
-  Require(coupling_weight >= 0, "initializer.coupling_weight", "must be non-negative");
-  Require(frames_after_snap >= 0, "initializer.frames_after_snap", "must be non-negative");
-  Require(min_points >= 1, "initializer.min_points", "must be at least 1");
-  Require(max_rmse > 0, "initializer.max_rmse", "must be positive");
-  Require(min_good_fraction >= 0 && min_good_fraction <= 1, "initializer.min_good_fraction",
-          "must be in [0, 1]");
-  Require(max_frames_without_snap >= 0, "initializer.max_frames_without_snap",
+  Require(convergence >= 0, "odometry.initializer.convergence", "must be non-negative");
+  Require(min_relative_decrease >= 0, "odometry.initializer.min_relative_decrease",
           "must be non-negative");
-  Require(num_threads >= 0 && num_threads <= 256, "initializer.num_threads", "must be in [0, 256]");
-  Require(num_points >= 1, "initializer.num_points", "must be at least 1");
-  selector.Validate();
+  Require(max_rejections >= 1, "odometry.initializer.max_rejections", "must be at least 1");
+  Require(min_idepth > 0 && min_idepth < max_idepth, "odometry.initializer.min_idepth",
+          "must be positive and below max_idepth");
+  Require(max_pixel_step > 0, "odometry.initializer.max_pixel_step", "must be positive");
+  Require(huber > 0, "odometry.initializer.huber", "must be positive");
+  Require(outlier_energy > 0, "odometry.initializer.outlier_energy", "must be positive");
+  Require(alpha_weight >= 0, "odometry.initializer.alpha_weight", "must be non-negative");
+  Require(alpha_snap > 0, "odometry.initializer.alpha_snap", "must be positive");
+  Require(regularization_weight >= 0 && regularization_weight <= 1,
+          "odometry.initializer.regularization_weight", "must be in [0, 1]");
+  Require(coupling_weight >= 0, "odometry.initializer.coupling_weight", "must be non-negative");
+  Require(frames_after_snap >= 0, "odometry.initializer.frames_after_snap", "must be non-negative");
+  Require(min_points >= 1, "odometry.initializer.min_points", "must be at least 1");
+  Require(max_rmse > 0, "odometry.initializer.max_rmse", "must be positive");
+  Require(min_good_fraction >= 0 && min_good_fraction <= 1,
+          "odometry.initializer.min_good_fraction", "must be in [0, 1]");
+  Require(max_frames_without_snap >= 0, "odometry.initializer.max_frames_without_snap",
+          "must be non-negative");
+  Require(num_threads >= 0 && num_threads <= 256, "odometry.initializer.num_threads",
+          "must be in [0, 256]");
+  Require(num_points >= 1, "odometry.initializer.num_points", "must be at least 1");
+  selector.Validate("odometry.initializer.selector.");
 }
 
 const char* InitializerStatusName(InitializerStatus status) {

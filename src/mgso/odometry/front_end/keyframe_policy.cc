@@ -5,10 +5,10 @@
 namespace mgso::odometry {
 
 void KeyframePolicyOptions::Validate() const {
-  Require(global_weight > 0, "keyframe.global_weight", "must be positive");
+  Require(global_weight > 0, "odometry.keyframe.global_weight", "must be positive");
   Require(translation_weight >= 0 && rotation_weight >= 0 && full_weight >= 0 && affine_weight >= 0,
-          "keyframe.*_weight", "must be non-negative");
-  Require(rmse_factor > 1, "keyframe.rmse_factor", "must exceed 1");
+          "odometry.keyframe.*_weight", "must be non-negative");
+  Require(rmse_factor > 1, "odometry.keyframe.rmse_factor", "must exceed 1");
 }
 
 KeyframeDecision DecideKeyframe(const KeyframePolicyOptions& options, const FlowIndicators& flow,

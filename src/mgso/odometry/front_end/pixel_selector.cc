@@ -107,20 +107,20 @@ Best ScanCell(const BaseLevel& base, const LevelTest& level, const CellRange& ce
 
 }  // namespace
 
-void PixelSelectorOptions::Validate() const {
-  Require(block_size >= 1, "block_size", "must be at least 1");
-  Require(hist_cut >= 0.0 && hist_cut <= 1.0, "hist_cut", "must be in [0, 1]");
-  Require(std::isfinite(hist_add) && hist_add >= 0.0, "hist_add", "must be finite and >= 0");
-  Require(max_gradient_bin >= 1 && max_gradient_bin <= 255, "max_gradient_bin",
+void PixelSelectorOptions::Validate(std::string_view at) const {
+  Require(block_size >= 1, at, "block_size", "must be at least 1");
+  Require(hist_cut >= 0.0 && hist_cut <= 1.0, at, "hist_cut", "must be in [0, 1]");
+  Require(std::isfinite(hist_add) && hist_add >= 0.0, at, "hist_add", "must be finite and >= 0");
+  Require(max_gradient_bin >= 1 && max_gradient_bin <= 255, at, "max_gradient_bin",
           "must be in [1, 255]");
-  Require(std::isfinite(level_downweight) && level_downweight > 0.0, "level_downweight",
+  Require(std::isfinite(level_downweight) && level_downweight > 0.0, at, "level_downweight",
           "must be finite and > 0");
-  Require(initial_potential >= 1, "initial_potential", "must be at least 1");
-  Require(border >= 0, "border", "must be >= 0");
-  Require(min_fraction > 0.0 && min_fraction <= 1.0, "min_fraction", "must be in (0, 1]");
-  Require(std::isfinite(max_fraction) && max_fraction >= 1.0, "max_fraction",
+  Require(initial_potential >= 1, at, "initial_potential", "must be at least 1");
+  Require(border >= 0, at, "border", "must be >= 0");
+  Require(min_fraction > 0.0 && min_fraction <= 1.0, at, "min_fraction", "must be in (0, 1]");
+  Require(std::isfinite(max_fraction) && max_fraction >= 1.0, at, "max_fraction",
           "must be finite and >= 1");
-  Require(max_reruns >= 0, "max_reruns", "must be >= 0");
+  Require(max_reruns >= 0, at, "max_reruns", "must be >= 0");
 }
 
 PixelSelector::PixelSelector(Options options)

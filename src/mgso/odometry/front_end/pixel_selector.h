@@ -48,6 +48,7 @@
 // Not thread-safe: the potential and scratch buffers are state; use one selector per thread.
 
 #include <cstdint>
+#include <string_view>
 #include <vector>
 
 #include "mgso/image/image.h"
@@ -90,7 +91,9 @@ struct PixelSelectorOptions {
     v("seed", seed);
   }
   // Throws InputError naming the option.
-  void Validate() const;
+  // Errors name the option as `at` + field: its place in the configuration (the selection of
+  // the window's points by default; the initializer's own is odometry.initializer.selector.).
+  void Validate(std::string_view at = "odometry.selection.") const;
 };
 
 class PixelSelector {
