@@ -21,11 +21,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mgso/eval/point_cloud_quality.h"
 #include "mgso/image/image_io.h"
 #include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/synth/synthetic_dataset.h"
 #include "mgso/system/odometry_run.h"
-#include "mgso/system/point_cloud_quality.h"
 #include "mgso/util/options.h"
 
 namespace mgso {
@@ -33,7 +33,7 @@ namespace {
 
 struct ModeRun {
   std::string label;
-  system::PointCloudQuality quality;
+  eval::PointCloudQuality quality;
   system::OdometryRunResult run;
   double ate_percent = 0.0;
 };
@@ -67,7 +67,7 @@ ModeRun RunMode(const std::string& scene, int frames, const std::string& mode, d
   config.points.mode = mode;
   config.points.keep_fraction = keep_fraction;
   const PinholeCamera camera = odometry::FramePreparer(dataset.info()).camera();
-  system::PointCloudQualityAccumulator accumulator(camera);
+  eval::PointCloudQualityAccumulator accumulator(camera);
   ModeRun result;
   result.label = scene + " " + mode +
                  (keep_fraction < 1.0 ? " ×" + std::to_string(keep_fraction).substr(0, 4) : "");
@@ -156,10 +156,10 @@ int main(int argc, char** argv) {
                                    overrides, halved ? "" : dump_dir));
     }
   }
-  std::vector<std::pair<std::string, mgso::system::PointCloudQuality>> rows;
+  std::vector<std::pair<std::string, mgso::eval::PointCloudQuality>> rows;
   for (const ModeRun& r : runs) rows.emplace_back(r.label, r.quality);
   std::printf("%d frames per sequence, 640x480, deterministic\n\n%s", frames,
-              mgso::system::FormatPointCloudQuality(rows).c_str());
+              mgso::eval::FormatPointCloudQuality(rows).c_str());
   mgso::PrintTimes(runs);
   return 0;
 }

@@ -8,7 +8,7 @@
 // - keep_fraction halves the cloud.
 // docs/densify.md has the full table (build/bin/mgso_point_cloud_bench).
 
-#include "mgso/system/point_cloud_quality.h"
+#include "mgso/eval/point_cloud_quality.h"
 
 #include <cstdio>
 
@@ -25,7 +25,7 @@ using Source = odometry::KeyframePoint::Source;
 
 struct ModeRun {
   system::OdometryRunResult run;
-  system::PointCloudQuality quality;
+  eval::PointCloudQuality quality;
 };
 
 ModeRun RunMode(const std::string& scene, int frames, const std::string& mode,
@@ -37,19 +37,18 @@ ModeRun RunMode(const std::string& scene, int frames, const std::string& mode,
   system::SystemConfig config;
   config.points.mode = mode;
   config.points.keep_fraction = keep_fraction;
-  system::PointCloudQualityAccumulator accumulator(
-      odometry::FramePreparer(dataset.info()).camera());
+  eval::PointCloudQualityAccumulator accumulator(odometry::FramePreparer(dataset.info()).camera());
   ModeRun r;
   r.run = system::RunOdometry(dataset, config, /*deterministic=*/true, nullptr,
                               [&](const odometry::KeyframeFinalEvent& event) {
                                 accumulator.Add(event, *dataset.ReadDepth(event.frame_id));
                               });
   r.quality = accumulator.Result();
-  std::printf("%s\n", system::FormatPointCloudQuality({{scene + " " + mode, r.quality}}).c_str());
+  std::printf("%s\n", eval::FormatPointCloudQuality({{scene + " " + mode, r.quality}}).c_str());
   return r;
 }
 
-const system::SourceQuality& Of(const ModeRun& r, Source source) {
+const eval::SourceQuality& Of(const ModeRun& r, Source source) {
   return r.quality.sources[static_cast<int>(source)];
 }
 
@@ -57,13 +56,13 @@ TEST(PointCloudQuality, OfficeFullCoversTheImageWithAccurateInterpolation) {
   const ModeRun full = RunMode("office", 300, "full");
   ASSERT_GT(full.quality.keyframes, 20);
   EXPECT_GE(full.quality.coverage, 0.90);
-  const system::SourceQuality& interpolated = Of(full, Source::kInterpolated);
+  const eval::SourceQuality& interpolated = Of(full, Source::kInterpolated);
   ASSERT_GT(interpolated.planar_evaluated, 10000);
   EXPECT_LT(interpolated.planar_median_error, 0.02);
   // Extra points: several times the tracked ones, about as accurate.
   const double tracked =
       Of(full, Source::kActive).per_keyframe + Of(full, Source::kMarginalized).per_keyframe;
-  const system::SourceQuality& extra = Of(full, Source::kExtra);
+  const eval::SourceQuality& extra = Of(full, Source::kExtra);
   EXPECT_GT(extra.per_keyframe, 3.0 * tracked);
   EXPECT_LT(extra.median_error, 0.01);
   EXPECT_LT(Of(full, Source::kMarginalized).median_error, 0.01);

@@ -1,10 +1,10 @@
 # Evaluation: trajectory metrics (ATE, RPE), image metrics (PSNR, SSIM, LPIPS), the render
-# protocol, plots and reports.
+# protocol, the MGSO point cloud's depth accuracy and coverage, plots and reports.
 mgso_add_library(NAME eval
   SRCS trajectory_metrics.cc trajectory_evaluation.cc
        image_metrics.cc lpips_weights.cc lpips.cc
-       render_evaluation.cc plots.cc report.cc
-  DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::io mgso::splat
+       render_evaluation.cc plots.cc report.cc point_cloud_quality.cc
+  DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::io mgso::odometry mgso::splat
        nlohmann_json::nlohmann_json
   PRIVATE_DEPS opencv_core opencv_imgproc)
 

@@ -1,4 +1,4 @@
-#include "mgso/system/point_cloud_quality.h"
+#include "mgso/eval/point_cloud_quality.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "mgso/image/depth_map.h"
 #include "mgso/util/error.h"
 
-namespace mgso::system {
+namespace mgso::eval {
 namespace {
 
 constexpr int kCell = 16;
@@ -122,4 +122,4 @@ std::string FormatPointCloudQuality(
   return out;
 }
 
-}  // namespace mgso::system
+}  // namespace mgso::eval

@@ -29,7 +29,7 @@
 #include "mgso/image/image.h"
 #include "mgso/odometry/odometry_events.h"
 
-namespace mgso::system {
+namespace mgso::eval {
 
 inline constexpr int kNumPointSources = 4;  // KeyframePoint::Source values
 
@@ -82,4 +82,4 @@ class PointCloudQualityAccumulator {
 std::string FormatPointCloudQuality(
     const std::vector<std::pair<std::string, PointCloudQuality>>& rows);
 
-}  // namespace mgso::system
+}  // namespace mgso::eval
