@@ -2,8 +2,9 @@
 # Shows that a change left the behaviour alone (renames, moves, splits): builds the mgso
 # binary of REV in a git worktree, runs it and the current build's binary on the same small
 # synthetic sequence with `mgso odometry --deterministic` and `mgso run --deterministic`,
-# and compares every output that depends on the computation byte for byte (trajectory,
-# keyframes, points, 3DGS map). Exits non-zero on the first difference.
+# and compares every output that depends on the computation byte for byte (trajectory and
+# keyframes with their timestamps read as numbers, points, 3DGS map). Exits non-zero when
+# any differs.
 #
 #   scripts/check_bit_equal.sh [--no-fp-contract] [REV]   (default REV: HEAD, i.e. against
 #                                                          uncommitted work)
@@ -62,11 +63,19 @@ seq="$out/sequence"
   "$new_bin" synth "$seq" --frames 60 --width 320 --height 240 >/dev/null 2>&1
 
 status=0
+# Trajectory files are compared by value: the timestamp column's text changed form once
+# (six decimals, then the shortest decimal that reads back), the poses' did not.
+normalized() {  # normalized FILE: timestamps as %.17g, everything else as written
+  case "$1" in
+    *.txt) awk '/^#/ {print; next} {$1 = sprintf("%.17g", $1); print}' "$1" ;;
+    *) cat "$1" ;;
+  esac
+}
 compare() {  # compare NAME FILE...
   local name=$1
   shift
   for file in "$@"; do
-    if cmp -s "$out/old_$name/$file" "$out/new_$name/$file"; then
+    if cmp -s <(normalized "$out/old_$name/$file") <(normalized "$out/new_$name/$file"); then
       echo "same       $name/$file"
     else
       echo "DIFFERENT  $name/$file"

@@ -88,7 +88,7 @@ eval::TrajectoryEvaluation EvaluateFiles(const TrajectoryArgs& args,
   options.Validate();
   const std::vector<io::TimedPose> reference =
       eval::ReadReferenceTrajectory(args.reference, reference_source);
-  const eval::SegmentedTrajectory estimate = eval::ReadSegmentedTrajectory(args.estimate);
+  const eval::SegmentedTrajectory estimate = io::ReadSegmentedTrajectory(args.estimate);
   return eval::EvaluateTrajectory(estimate, reference, *reference_source, options);
 }
 
@@ -220,7 +220,7 @@ int RunRender(RenderArgs args) {
   eval::SegmentedTrajectory poses;
   std::string poses_name = args.trajectory;
   if (!args.trajectory.empty()) {
-    poses = eval::ReadSegmentedTrajectory(args.trajectory);
+    poses = io::ReadSegmentedTrajectory(args.trajectory);
   } else {
     if (dataset->ground_truth().empty()) {
       throw InputError(args.dataset, "has no ground truth: give the poses with --trajectory");

@@ -542,7 +542,7 @@ ReportResult WriteReport(const fs::path& run_dir, const fs::path& output,
   if (dataset_path) dataset = io::OpenDataset(*dataset_path, DatasetOptionsFromConfig(run));
 
   std::optional<SegmentedTrajectory> trajectory;
-  if (run.trajectory) trajectory = ReadSegmentedTrajectory(*run.trajectory);
+  if (run.trajectory) trajectory = io::ReadSegmentedTrajectory(*run.trajectory);
   if (trajectory && dataset) {
     if (dataset->ground_truth().empty()) {
       result.notes.push_back("the dataset has no ground truth: no ATE / RPE");

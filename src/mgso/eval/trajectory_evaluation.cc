@@ -17,47 +17,6 @@
 namespace mgso::eval {
 namespace {
 
-std::string Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return std::string(s);
-}
-
-// "# segment 3" → 3; nullopt for any other comment. A line that starts like a segment line
-// but has no integer after it is an error (it would silently merge two segments).
-std::optional<int> SegmentLine(const std::string& line, const std::string& source, int number) {
-  std::string rest = Trim(std::string_view(line).substr(1));
-  if (rest.rfind("segment", 0) != 0) return std::nullopt;
-  rest = Trim(std::string_view(rest).substr(7));
-  int id = 0;
-  std::size_t used = 0;
-  try {
-    id = std::stoi(rest, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (rest.empty() || used != rest.size()) {
-    throw InputError(source, number, "expected '# segment <integer>', got '" + line + "'");
-  }
-  return id;
-}
-
-io::TimedPose ParsePoseLine(const io::TextLine& line, const std::string& source) {
-  const std::vector<double> v = io::ParseNumbers(line, source);
-  if (v.size() != 8) {
-    throw InputError(
-        source, line.number,
-        "expected 8 numbers 'timestamp tx ty tz qx qy qz qw', got " + std::to_string(v.size()));
-  }
-  Eigen::Quaterniond q;
-  try {
-    q = QuaternionFromXyzw(v[4], v[5], v[6], v[7]);
-  } catch (const std::invalid_argument&) {
-    throw InputError(source, line.number, "the quaternion is zero or not finite");
-  }
-  return {v[0], SE3d(SO3d::FromQuaternion(q), Vec3d(v[1], v[2], v[3]))};
-}
-
 std::string FormatSeconds(double s) {
   char text[32];
   std::snprintf(text, sizeof(text), "%g", s);
@@ -97,59 +56,6 @@ void CombineStatistics(TrajectoryEvaluation* evaluation) {
 }
 
 }  // namespace
-
-int SegmentedTrajectory::size() const {
-  int n = 0;
-  for (const TrajectorySegment& s : segments) n += static_cast<int>(s.poses.size());
-  return n;
-}
-
-std::vector<io::TimedPose> SegmentedTrajectory::AllPoses() const {
-  std::vector<io::TimedPose> poses;
-  for (const TrajectorySegment& s : segments)
-    poses.insert(poses.end(), s.poses.begin(), s.poses.end());
-  return poses;
-}
-
-SegmentedTrajectory ParseSegmentedTrajectory(const std::string& text, const std::string& source) {
-  SegmentedTrajectory trajectory;
-  trajectory.source = source;
-  std::istringstream in(text);
-  std::string raw;
-  int number = 0;
-  double previous = -std::numeric_limits<double>::infinity();
-  while (std::getline(in, raw)) {
-    ++number;
-    const std::string line = Trim(raw);
-    if (line.empty()) continue;
-    if (line.front() == '#') {
-      if (const std::optional<int> id = SegmentLine(line, source, number)) {
-        trajectory.segments.push_back({*id, {}});
-      }
-      continue;
-    }
-    if (trajectory.segments.empty()) trajectory.segments.push_back({0, {}});
-    const io::TimedPose pose = ParsePoseLine({number, line}, source);
-    io::RequireIncreasingTimestamp(previous, pose.timestamp, source, number);
-    previous = pose.timestamp;
-    trajectory.segments.back().poses.push_back(pose);
-  }
-  std::erase_if(trajectory.segments, [](const TrajectorySegment& s) { return s.poses.empty(); });
-  if (trajectory.segments.empty()) throw InputError(source, "the trajectory has no poses");
-  return trajectory;
-}
-
-SegmentedTrajectory ReadSegmentedTrajectory(const std::filesystem::path& path) {
-  const std::string text = io::ReadTextFile(path);
-  const std::vector<io::TextLine> lines = io::SplitDataLines(text);
-  if (!lines.empty() && lines.front().text.find(',') != std::string::npos) {
-    SegmentedTrajectory trajectory;
-    trajectory.source = path.string();
-    trajectory.segments.push_back({0, io::ReadGroundTruthFile(path)});
-    return trajectory;
-  }
-  return ParseSegmentedTrajectory(text, path.string());
-}
 
 std::vector<io::TimedPose> ReadReferenceTrajectory(const std::filesystem::path& path,
                                                    std::string* source) {

@@ -1,6 +1,6 @@
 #pragma once
 // Evaluation of a whole trajectory file against ground truth (`mgso eval ate|rpe`, the
-// report): reading MGSO's segmented trajectories, association, per-segment alignment, ATE
+// report): association, per-segment alignment, ATE
 // and RPE combined over the segments, and errors that name the file for bad input.
 //
 // Segments: MGSO's trajectory.txt has a '# segment k' comment line wherever monocular
@@ -18,30 +18,13 @@
 
 #include "mgso/eval/trajectory_metrics.h"
 #include "mgso/io/dataset.h"
+#include "mgso/io/trajectory.h"
 
 namespace mgso::eval {
 
-struct TrajectorySegment {
-  int id = 0;  // the k of '# segment k' (0 when the file has none)
-  std::vector<io::TimedPose> poses;
-};
-
-struct SegmentedTrajectory {
-  std::string source;  // the file, for messages
-  std::vector<TrajectorySegment> segments;
-
-  int size() const;  // poses over all segments
-  std::vector<io::TimedPose> AllPoses() const;
-};
-
-// TUM text (timestamp tx ty tz qx qy qz qw, world_from_cam) with optional '# segment k'
-// lines; other '#' lines are comments. Throws InputError(source, line, problem) for a
-// malformed line, a bad quaternion, timestamps that do not increase, a malformed segment
-// line, or a file without poses.
-SegmentedTrajectory ParseSegmentedTrajectory(const std::string& text, const std::string& source);
-// A TUM file as above, or a EuRoC CSV (timestamp_ns,x,y,z,qw,qx,qy,qz; one segment) when its
-// first data line has commas.
-SegmentedTrajectory ReadSegmentedTrajectory(const std::filesystem::path& path);
+// The segmented trajectory files are read and written by io/trajectory.h.
+using io::SegmentedTrajectory;
+using io::TrajectorySegment;
 
 // The reference trajectory at `path`: a TUM or EuRoC CSV file, or a dataset folder whose
 // ground truth is taken (any format OpenDataset reads). *source receives the file the poses

@@ -40,45 +40,6 @@ std::string SegmentText(const std::vector<io::TimedPose>& truth, int begin, int 
   return io::FormatTumTrajectory(poses);
 }
 
-TEST(ParseSegmentedTrajectory, SplitsAtSegmentLines) {
-  const std::string text =
-      "# timestamp tx ty tz qx qy qz qw\n"
-      "# segment 0\n"
-      "1.0 0 0 0 0 0 0 1\n"
-      "1.1 1 0 0 0 0 0 1\n"
-      "# segment 1\n"
-      "# another comment\n"
-      "1.5 2 0 0 0 0 0 2\n"
-      "\n"
-      "1.6 3 0 0 0 0 0 1\n";
-  const SegmentedTrajectory t = ParseSegmentedTrajectory(text, "traj.txt");
-  ASSERT_EQ(t.segments.size(), 2u);
-  EXPECT_EQ(t.segments[0].id, 0);
-  EXPECT_EQ(t.segments[1].id, 1);
-  EXPECT_EQ(t.segments[0].poses.size(), 2u);
-  EXPECT_EQ(t.segments[1].poses.size(), 2u);
-  EXPECT_EQ(t.size(), 4);
-  EXPECT_NEAR(t.segments[1].poses[0].world_from_cam.unit_quaternion().w(), 1.0, 1e-15);
-  EXPECT_EQ(t.AllPoses().size(), 4u);
-  // Without segment lines: one segment, id 0.
-  EXPECT_EQ(ParseSegmentedTrajectory("1 0 0 0 0 0 0 1\n", "x").segments.size(), 1u);
-}
-
-TEST(ParseSegmentedTrajectory, MalformedInputNamesFileAndLine) {
-  ExpectInputError([] { ParseSegmentedTrajectory("1 0 0 0 0 0 0 1\n2 0 0 0 0 0 1\n", "t.txt"); },
-                   {"t.txt:2", "expected 8 numbers", "got 7"});
-  ExpectInputError([] { ParseSegmentedTrajectory("1 0 0 0 0 0 0 1\n2 0 x 0 0 0 0 1\n", "t.txt"); },
-                   {"t.txt:2", "'x' is not a number"});
-  ExpectInputError([] { ParseSegmentedTrajectory("1 0 0 0 0 0 0 0\n", "t.txt"); },
-                   {"t.txt:1", "quaternion"});
-  ExpectInputError([] { ParseSegmentedTrajectory("2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", "t.txt"); },
-                   {"t.txt:2", "back in time"});
-  ExpectInputError([] { ParseSegmentedTrajectory("# segment one\n1 0 0 0 0 0 0 1\n", "t.txt"); },
-                   {"t.txt:1", "# segment <integer>"});
-  ExpectInputError([] { ParseSegmentedTrajectory("# only comments\n\n", "t.txt"); },
-                   {"t.txt", "no poses"});
-}
-
 TEST(ReadReferenceTrajectory, FilesAndMissingPaths) {
   testing::ScopedTempDir dir;
   const auto tum = dir.WriteFile("gt.txt", "1 0 0 0 0 0 0 1\n2 1 0 0 0 0 0 1\n");
@@ -102,7 +63,7 @@ TEST(EvaluateTrajectory, AlignsEachSegment) {
   const Sim3d s1(3.0, SO3d::Exp(Vec3d(-1.0, 0.5, 0.0)), Vec3d(-2, 0, 1));
   const std::string text = "# segment 0\n" + SegmentText(truth, 0, 90, s0, 0.002) +
                            "# segment 1\n" + SegmentText(truth, 100, 200, s1, 0.002);
-  const SegmentedTrajectory estimate = ParseSegmentedTrajectory(text, "est.txt");
+  const SegmentedTrajectory estimate = io::ParseSegmentedTrajectory(text, "est.txt");
   TrajectoryEvalOptions options;
   const TrajectoryEvaluation e = EvaluateTrajectory(estimate, truth, "gt.txt", options);
   ASSERT_EQ(e.segments.size(), 2u);
@@ -132,7 +93,7 @@ TEST(EvaluateTrajectory, SkipsSegmentsTooShortToAlign) {
   const Sim3d s(2.0, SO3d(), Vec3d::Zero());
   const std::string text = "# segment 0\n" + SegmentText(truth, 0, 2, s, 0.0) + "# segment 1\n" +
                            SegmentText(truth, 10, 100, s, 0.001);
-  const TrajectoryEvaluation e = EvaluateTrajectory(ParseSegmentedTrajectory(text, "est.txt"),
+  const TrajectoryEvaluation e = EvaluateTrajectory(io::ParseSegmentedTrajectory(text, "est.txt"),
                                                     truth, "gt.txt", TrajectoryEvalOptions{});
   ASSERT_EQ(e.segments.size(), 1u);
   EXPECT_EQ(e.segments[0].segment, 1);
@@ -149,7 +110,7 @@ TEST(EvaluateTrajectory, TooFewMatchesIsAnErrorNamingTheFiles) {
     std::snprintf(line, sizeof(line), "%.0f 0 0 %d 0 0 0 1\n", (1.0 + i / 30.0) * 1e9, i);
     text += line;
   }
-  const SegmentedTrajectory estimate = ParseSegmentedTrajectory(text, "est.txt");
+  const SegmentedTrajectory estimate = io::ParseSegmentedTrajectory(text, "est.txt");
   ExpectInputError([&] { EvaluateTrajectory(estimate, truth, "gt.txt", {}); },
                    {"est.txt", "only 0 of 10 poses", "gt.txt", "at least 3"});
   ExpectInputError([&] { EvaluateTrajectory(estimate, {}, "gt.txt", {}); }, {"gt.txt", "no poses"});
@@ -162,8 +123,8 @@ TEST(EvaluateTrajectory, TooFewMatchesIsAnErrorNamingTheFiles) {
   }
   ExpectInputError(
       [&] {
-        EvaluateTrajectory(ParseSegmentedTrajectory(line_text, "line.txt"), line_truth, "gt.txt",
-                           {});
+        EvaluateTrajectory(io::ParseSegmentedTrajectory(line_text, "line.txt"), line_truth,
+                           "gt.txt", {});
       },
       {"line.txt", "collinear"});
 }

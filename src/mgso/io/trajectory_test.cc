@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include "mgso/testing/expect_error.h"
 #include "mgso/testing/temp_dir.h"
 
 namespace mgso::io {
 namespace {
+
+using mgso::testing::ExpectInputError;
 
 TEST(TumTrajectory, ParsesOrderTxyzQxyzw) {
   // A 90° rotation about z: q = (x 0, y 0, z sin45, w cos45).
@@ -52,9 +55,63 @@ TEST(TumTrajectory, MalformedLinesNameFileAndLine) {
   };
   expect_error("1 2 3\n", "traj.txt:1:");
   expect_error("# c\n1 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", "traj.txt:3:");  // repeated time
-  expect_error("2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", "increase");
+  expect_error("2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", "back in time");
   expect_error("1 0 0 0 0 0 0 0\n", "quaternion");
   expect_error("1 0 0 x 0 0 0 1\n", "'x' is not a number");
+}
+
+TEST(ParseSegmentedTrajectory, SplitsAtSegmentLines) {
+  const std::string text =
+      "# timestamp tx ty tz qx qy qz qw\n"
+      "# segment 0\n"
+      "1.0 0 0 0 0 0 0 1\n"
+      "1.1 1 0 0 0 0 0 1\n"
+      "# segment 1\n"
+      "# another comment\n"
+      "1.5 2 0 0 0 0 0 2\n"
+      "\n"
+      "1.6 3 0 0 0 0 0 1\n";
+  const SegmentedTrajectory t = ParseSegmentedTrajectory(text, "traj.txt");
+  ASSERT_EQ(t.segments.size(), 2u);
+  EXPECT_EQ(t.segments[0].id, 0);
+  EXPECT_EQ(t.segments[1].id, 1);
+  EXPECT_EQ(t.segments[0].poses.size(), 2u);
+  EXPECT_EQ(t.segments[1].poses.size(), 2u);
+  EXPECT_EQ(t.size(), 4);
+  EXPECT_NEAR(t.segments[1].poses[0].world_from_cam.unit_quaternion().w(), 1.0, 1e-15);
+  EXPECT_EQ(t.AllPoses().size(), 4u);
+  // Without segment lines: one segment, id 0.
+  EXPECT_EQ(ParseSegmentedTrajectory("1 0 0 0 0 0 0 1\n", "x").segments.size(), 1u);
+}
+
+TEST(ParseSegmentedTrajectory, MalformedInputNamesFileAndLine) {
+  ExpectInputError([] { ParseSegmentedTrajectory("1 0 0 0 0 0 0 1\n2 0 0 0 0 0 1\n", "t.txt"); },
+                   {"t.txt:2", "expected 8 numbers", "got 7"});
+  ExpectInputError([] { ParseSegmentedTrajectory("1 0 0 0 0 0 0 1\n2 0 x 0 0 0 0 1\n", "t.txt"); },
+                   {"t.txt:2", "'x' is not a number"});
+  ExpectInputError([] { ParseSegmentedTrajectory("1 0 0 0 0 0 0 0\n", "t.txt"); },
+                   {"t.txt:1", "quaternion"});
+  ExpectInputError([] { ParseSegmentedTrajectory("2 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n", "t.txt"); },
+                   {"t.txt:2", "back in time"});
+  ExpectInputError([] { ParseSegmentedTrajectory("# segment one\n1 0 0 0 0 0 0 1\n", "t.txt"); },
+                   {"t.txt:1", "# segment <integer>"});
+  ExpectInputError([] { ParseSegmentedTrajectory("# only comments\n\n", "t.txt"); },
+                   {"t.txt", "no poses"});
+}
+
+TEST(FormatSegmentedTrajectory, ReadsBackWithItsSegmentsAndShortestTimestamps) {
+  SegmentedTrajectory t;
+  t.segments.push_back({0, {{1.0, SE3d()}, {1.0333333333333334, SE3d()}}});
+  t.segments.push_back({3, {{1305031102.175304, SE3d(SO3d(), Vec3d(0.5, -1, 2))}}});
+  const std::string text = FormatSegmentedTrajectory(t, "header");
+  EXPECT_EQ(text.rfind("# header\n# segment 0\n1 0 0 0 0 0 0 1\n", 0), 0u) << text;
+  EXPECT_NE(text.find("\n1305031102.175304 0.5 -1 2 "), std::string::npos) << text;
+  const SegmentedTrajectory back = ParseSegmentedTrajectory(text, "t.txt");
+  ASSERT_EQ(back.segments.size(), 2u);
+  EXPECT_EQ(back.segments[1].id, 3);
+  // Timestamps read back exactly (shortest round trip), whatever their digits.
+  EXPECT_EQ(back.segments[0].poses[1].timestamp, 1.0333333333333334);
+  EXPECT_EQ(back.segments[1].poses[0].timestamp, 1305031102.175304);
 }
 
 }  // namespace

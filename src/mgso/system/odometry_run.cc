@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "mgso/eval/trajectory_metrics.h"
+#include "mgso/io/trajectory.h"
 #include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/util/error.h"
 
@@ -107,23 +108,17 @@ nlohmann::json TimingJson(const TimingStats& timing) {
 }
 
 std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntry>& entries) {
-  std::ostringstream out;
-  out << "# timestamp tx ty tz qx qy qz qw (world_from_cam; each segment has its own world "
-         "frame and scale)\n";
-  int segment = -1;
-  char line[256];
+  io::SegmentedTrajectory trajectory;
   for (const odometry::TrajectoryEntry& e : entries) {
-    if (e.segment != segment) {
-      segment = e.segment;
-      out << "# segment " << segment << "\n";
+    if (trajectory.segments.empty() || trajectory.segments.back().id != e.segment) {
+      trajectory.segments.push_back({e.segment, {}});
     }
-    const Vec3d& t = e.world_from_cam.translation();
-    const Eigen::Quaterniond& q = e.world_from_cam.unit_quaternion();
-    std::snprintf(line, sizeof(line), "%.6f %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", e.timestamp,
-                  t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
-    out << line;
+    trajectory.segments.back().poses.push_back({e.timestamp, e.world_from_cam});
   }
-  return out.str();
+  return io::FormatSegmentedTrajectory(
+      trajectory,
+      "timestamp tx ty tz qx qy qz qw (world_from_cam; each segment has its own world frame "
+      "and scale)");
 }
 
 void AddTrajectoryMetrics(const std::vector<odometry::TrajectoryEntry>& trajectory,

@@ -44,8 +44,8 @@ OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, 
                               ProgressReporter* progress,
                               const KeyframeFinalCallback& on_final = {});
 
-// world_from_cam entries as TUM trajectory text, with '# segment k' comment lines where a
-// new segment (own world frame and scale) begins.
+// world_from_cam entries as TUM trajectory text (io::FormatSegmentedTrajectory), with
+// "# segment k" comment lines where a new segment (own world frame and scale) begins.
 std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntry>& entries);
 
 // {name: {count, mean_ms, max_ms}} for metrics.json.
