@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "mgso/eval/trajectory_evaluation.h"
 #include "mgso/eval/trajectory_metrics.h"
 #include "mgso/io/trajectory.h"
 #include "mgso/odometry/front_end/frame_preparer.h"
@@ -107,7 +108,8 @@ nlohmann::json TimingJson(const TimingStats& timing) {
   return out;
 }
 
-std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntry>& entries) {
+io::SegmentedTrajectory ToSegmentedTrajectory(
+    const std::vector<odometry::TrajectoryEntry>& entries) {
   io::SegmentedTrajectory trajectory;
   for (const odometry::TrajectoryEntry& e : entries) {
     if (trajectory.segments.empty() || trajectory.segments.back().id != e.segment) {
@@ -115,8 +117,12 @@ std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntr
     }
     trajectory.segments.back().poses.push_back({e.timestamp, e.world_from_cam});
   }
+  return trajectory;
+}
+
+std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntry>& entries) {
   return io::FormatSegmentedTrajectory(
-      trajectory,
+      ToSegmentedTrajectory(entries),
       "timestamp tx ty tz qx qy qz qw (world_from_cam; each segment has its own world frame "
       "and scale)");
 }
@@ -124,33 +130,32 @@ std::string FormatSegmentedTrajectory(const std::vector<odometry::TrajectoryEntr
 void AddTrajectoryMetrics(const std::vector<odometry::TrajectoryEntry>& trajectory,
                           const std::vector<io::TimedPose>& ground_truth, double tolerance_s,
                           nlohmann::json* metrics) {
-  if (ground_truth.empty()) return;
-  std::map<int, std::vector<io::TimedPose>> segments;
-  for (const odometry::TrajectoryEntry& e : trajectory) {
-    segments[e.segment].push_back({e.timestamp, e.world_from_cam});
+  if (ground_truth.empty() || trajectory.empty()) return;
+  // The evaluation `mgso eval ate` does: each segment Sim3-aligned on its own.
+  eval::TrajectoryEvalOptions options;
+  options.alignment = "sim3";
+  options.per_segment = true;
+  options.max_time_difference_s = tolerance_s;
+  eval::TrajectoryEvaluation evaluation;
+  try {
+    evaluation =
+        eval::EvaluateTrajectory(ToSegmentedTrajectory(trajectory), ground_truth, "", options);
+  } catch (const InputError&) {
+    return;  // too few poses with ground truth to align: no ATE for this run
   }
-  double sum_sq = 0.0;
-  int count = 0;
-  double path = 0.0;
   nlohmann::json per_segment = nlohmann::json::array();
-  for (const auto& [segment, poses] : segments) {
-    const auto pairs = eval::AssociateByTimestamp(poses, ground_truth, tolerance_s);
-    const auto ate = eval::ComputeAte(pairs, AlignmentType::kSim3);
-    if (!ate) continue;
-    sum_sq += ate->rmse * ate->rmse * ate->num_poses;
-    count += ate->num_poses;
-    path += ate->path_length;
-    per_segment.push_back({{"segment", segment},
-                           {"frames", ate->num_poses},
-                           {"ate_rmse_m", ate->rmse},
-                           {"path_length_m", ate->path_length},
-                           {"scale", ate->alignment.scale()}});
+  for (const eval::SegmentEvaluation& s : evaluation.segments) {
+    per_segment.push_back({{"segment", s.segment},
+                           {"frames", s.ate.num_poses},
+                           {"ate_rmse_m", s.ate.rmse},
+                           {"path_length_m", s.ate.path_length},
+                           {"scale", s.ate.alignment.scale()}});
   }
-  if (count == 0) return;
-  const double rmse = std::sqrt(sum_sq / count);
+  const double rmse = evaluation.ate.rmse;
+  const double path = evaluation.path_length;
   (*metrics)["ate_rmse_m"] = rmse;
-  (*metrics)["ate_alignment"] = "sim3 per segment";
-  (*metrics)["ate_frames"] = count;
+  (*metrics)["ate_alignment"] = evaluation.alignment;
+  (*metrics)["ate_frames"] = evaluation.ate.count;
   (*metrics)["path_length_m"] = path;
   (*metrics)["ate_percent_of_path"] = path > 0 ? 100.0 * rmse / path : 0.0;
   (*metrics)["ate_segments"] = per_segment;
