@@ -9,7 +9,7 @@
 
 #include "mgso/densify/delaunay_fill.h"
 #include "mgso/odometry/front_end/pixel_selector.h"
-#include "mgso/odometry/odometry_test_util.h"
+#include "mgso/testing/odometry_test_util.h"
 
 namespace mgso::densify {
 namespace {

@@ -15,7 +15,7 @@
 #include "mgso/mapping/mapper.h"
 #include "mgso/mapping/seeding.h"
 #include "mgso/synth/sequence.h"
-#include "mgso/synth/synth_test_util.h"
+#include "mgso/testing/synth_test_util.h"
 #include "mgso/util/timer.h"
 
 namespace mgso::mapping {

@@ -13,7 +13,7 @@
 
 #include "mgso/image/depth_map.h"
 #include "mgso/odometry/front_end/pixel_selector.h"
-#include "mgso/odometry/odometry_test_util.h"
+#include "mgso/testing/odometry_test_util.h"
 #include "mgso/util/error.h"
 
 namespace mgso::densify {

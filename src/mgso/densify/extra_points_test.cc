@@ -10,7 +10,7 @@
 
 #include "mgso/densify/keyframe_densifier.h"
 #include "mgso/image/depth_map.h"
-#include "mgso/odometry/odometry_test_util.h"
+#include "mgso/testing/odometry_test_util.h"
 #include "mgso/util/error.h"
 
 namespace mgso::densify {

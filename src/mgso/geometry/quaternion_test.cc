@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/geometry/lie_test_util.h"
 #include "mgso/geometry/so3.h"
+#include "mgso/testing/lie_test_util.h"
 
 namespace mgso {
 namespace {

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "mgso/geometry/lie_test_util.h"
+#include "mgso/testing/lie_test_util.h"
 #include "mgso/testing/numeric_diff.h"
 
 namespace mgso {

@@ -7,7 +7,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "mgso/geometry/lie_series.h"
-#include "mgso/geometry/lie_test_util.h"
+#include "mgso/testing/lie_test_util.h"
 #include "mgso/testing/numeric_diff.h"
 
 namespace mgso {

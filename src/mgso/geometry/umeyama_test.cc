@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/geometry/lie_test_util.h"
+#include "mgso/testing/lie_test_util.h"
 
 namespace mgso {
 namespace {

@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/io/dataset_test_util.h"
 #include "mgso/io/open_dataset.h"
 #include "mgso/io/trajectory.h"
+#include "mgso/testing/dataset_test_util.h"
 #include "mgso/testing/temp_dir.h"
 
 namespace mgso::io {

@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 
 #include "mgso/camera/camera_models.h"
-#include "mgso/io/dataset_test_util.h"
 #include "mgso/io/trajectory.h"
+#include "mgso/testing/dataset_test_util.h"
 #include "mgso/testing/temp_dir.h"
 
 namespace mgso::io {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/io/config.h"
-#include "mgso/io/dataset_test_util.h"
+#include "mgso/testing/dataset_test_util.h"
 #include "mgso/testing/temp_dir.h"
 #include "mgso/util/options.h"
 

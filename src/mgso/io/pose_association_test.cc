@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/io/dataset_test_util.h"
+#include "mgso/testing/dataset_test_util.h"
 
 namespace mgso::io {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/io/dataset_test_util.h"
 #include "mgso/io/open_dataset.h"
+#include "mgso/testing/dataset_test_util.h"
 #include "mgso/testing/temp_dir.h"
 
 namespace mgso::io {

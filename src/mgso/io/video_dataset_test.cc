@@ -4,8 +4,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "mgso/io/dataset_test_util.h"
 #include "mgso/io/open_dataset.h"
+#include "mgso/testing/dataset_test_util.h"
 #include "mgso/testing/temp_dir.h"
 
 namespace mgso::io {

@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "mgso/mapping/mapper.h"
-#include "mgso/mapping/mapping_test_util.h"
 #include "mgso/splat/image_loss.h"
+#include "mgso/testing/mapping_test_util.h"
 
 namespace mgso::mapping {
 namespace {

@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/synth/sequence.h"
-#include "mgso/synth/synth_test_util.h"
+#include "mgso/testing/synth_test_util.h"
 #include "mgso/testing/temp_dir.h"
 
 namespace mgso::synth {

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/synth/synth_test_util.h"
 #include "mgso/synth/trajectory.h"
+#include "mgso/testing/synth_test_util.h"
 
 namespace mgso::synth {
 namespace {

@@ -11,7 +11,7 @@
 #include "mgso/io/text_lines.h"
 #include "mgso/io/trajectory.h"
 #include "mgso/synth/sequence.h"
-#include "mgso/synth/synth_test_util.h"
+#include "mgso/testing/synth_test_util.h"
 #include "mgso/testing/temp_dir.h"
 
 namespace mgso::synth {

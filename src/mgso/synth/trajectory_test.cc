@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/synth/synth_test_util.h"
+#include "mgso/testing/synth_test_util.h"
 
 namespace mgso::synth {
 namespace {

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/synth/synth_test_util.h"
 #include "mgso/synth/synthetic_dataset.h"
+#include "mgso/testing/synth_test_util.h"
 #include "mgso/util/error.h"
 
 namespace mgso::system {

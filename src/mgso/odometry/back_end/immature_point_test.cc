@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/odometry/front_end/pixel_selector.h"
-#include "mgso/odometry/odometry_test_util.h"
+#include "mgso/testing/odometry_test_util.h"
 
 namespace mgso::odometry {
 namespace {

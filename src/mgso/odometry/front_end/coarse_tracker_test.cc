@@ -8,8 +8,8 @@
 #include "mgso/image/bilinear.h"
 #include "mgso/odometry/front_end/motion_hypotheses.h"
 #include "mgso/odometry/front_end/pixel_selector.h"
-#include "mgso/odometry/odometry_test_util.h"
 #include "mgso/testing/numeric_diff.h"
+#include "mgso/testing/odometry_test_util.h"
 
 namespace mgso::odometry {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mgso/odometry/odometry_test_util.h"
+#include "mgso/testing/odometry_test_util.h"
 #include "mgso/util/error.h"
 
 namespace mgso::odometry {

@@ -9,7 +9,7 @@
 #include "mgso/image/depth_map.h"
 #include "mgso/odometry/odometry_events.h"
 #include "mgso/synth/sequence.h"
-#include "mgso/synth/synth_test_util.h"
+#include "mgso/testing/synth_test_util.h"
 
 namespace mgso::mapping::testing {
 
