@@ -51,15 +51,7 @@ std::string ImageName(int i) {
 
 ImageU8 GrayImage(int frame) { return testing::GrayPatternImage(kWidth, kHeight, frame); }
 
-std::string PoseLine(const SE3d& pose) {
-  const Mat34d m = pose.matrix3x4();
-  std::ostringstream line;
-  line.precision(17);
-  for (int row = 0; row < 3; ++row) {
-    for (int col = 0; col < 4; ++col) line << m(row, col) << (row == 2 && col == 3 ? "\n" : " ");
-  }
-  return line.str();
-}
+std::string PoseLine(const SE3d& pose) { return testing::PoseMatrixLine(pose, 3); }
 
 class KittiDatasetTest : public ::testing::Test {
  protected:

@@ -28,15 +28,7 @@ std::string Numbered(const char* prefix, int i, const char* extension) {
 }
 
 // One row-major camera-to-world matrix per line.
-std::string TrajectoryLine(const SE3d& pose) {
-  const Mat4d m = pose.matrix();
-  std::ostringstream line;
-  line.precision(17);
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) line << m(r, c) << (r == 3 && c == 3 ? "\n" : " ");
-  }
-  return line.str();
-}
+std::string TrajectoryLine(const SE3d& pose) { return testing::PoseMatrixLine(pose, 4); }
 
 class ReplicaDatasetTest : public ::testing::Test {
  protected:

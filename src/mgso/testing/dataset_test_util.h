@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -53,6 +54,18 @@ inline std::string PinholeCameraText(int width, int height, double f = 30.0) {
          std::to_string((width - 1) / 2.0) + " " + std::to_string((height - 1) / 2.0) + " 0\n" +
          std::to_string(width) + " " + std::to_string(height) + "\nnone\n" + std::to_string(width) +
          " " + std::to_string(height) + "\n";
+}
+
+// The first `rows` rows of a pose's 4×4 matrix, row-major on one line with full precision
+// (Replica's traj.txt: 4 rows; KITTI's poses.txt: 3).
+inline std::string PoseMatrixLine(const SE3d& pose, int rows) {
+  const Mat4d m = pose.matrix();
+  std::ostringstream line;
+  line.precision(17);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < 4; ++c) line << m(r, c) << (r == rows - 1 && c == 3 ? "\n" : " ");
+  }
+  return line.str();
 }
 
 // A distinct, non-trivial pose for each k.
