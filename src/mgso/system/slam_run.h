@@ -188,9 +188,9 @@ struct SlamRunResult {
   double mapper_paused_s = 0.0;  // the mapper waited while the system shed load
   // The mapper waited for the densification (run.mapper_yields_to_densification).
   double mapper_yielded_s = 0.0;
-  int preloaded_frames = 0;      // decoded before the clock started (run.preload)
-  double preload_s = 0.0;        // wall time of the preload
-  double clock_held_s = 0.0;     // the real-time clock stood while segments initialized
+  int preloaded_frames = 0;   // decoded before the clock started (run.preload)
+  double preload_s = 0.0;     // wall time of the preload
+  double clock_held_s = 0.0;  // the real-time clock stood while segments initialized
   double wall_s = 0.0;
   double tracking_s = 0.0;    // tracking thread busy time
   double stream_s = 0.0;      // from the first frame's release to the last frame tracked

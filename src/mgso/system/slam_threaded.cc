@@ -192,10 +192,10 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
     const int level = shedding.Update(static_cast<int>(frames.size()));
     mapper_hold.shed_level.store(level, std::memory_order_relaxed);
     parts.odometry.SetBackEndBudget(BackEndBudgetAt(level));
-    mapper_hold.densification_behind.store(
-        parts.options.realtime && config.run.mapper_yields_to_densification &&
-            parts.odometry.back_end_stats().densification_behind,
-        std::memory_order_relaxed);
+    mapper_hold.densification_behind.store(parts.options.realtime &&
+                                               config.run.mapper_yields_to_densification &&
+                                               parts.odometry.back_end_stats().densification_behind,
+                                           std::memory_order_relaxed);
     Stopwatch busy;
     const int frame_id = timed->frame->id;
     const double timestamp = timed->frame->timestamp;
