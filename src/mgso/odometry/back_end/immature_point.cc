@@ -202,6 +202,16 @@ DiscreteMatch SearchAlongLine(const ImageGradF& image, const TracePattern& patte
   return best;
 }
 
+// vᵀ G v with the roundings of Eigen's `v.dot(G * v)` as GCC compiles it out of line
+// (each sum one fma over the first product), written out: inlined into a smaller caller,
+// Eigen's expression gets fused in another order, and the traces (so every trajectory)
+// changed in the last bits (scripts/check_bit_equal.sh).
+float QuadraticForm(const Eigen::Matrix2f& g, const Eigen::Vector2f& v) {
+  const float gv0 = std::fma(v.y(), g(0, 1), v.x() * g(0, 0));
+  const float gv1 = std::fma(v.y(), g(1, 1), v.x() * g(1, 0));
+  return std::fma(v.y(), gv1, v.x() * gv0);
+}
+
 // The lowest energy more than `radius` positions away from the best one (uniqueness).
 float SecondBestEnergy(const float* energies, int num_steps, int best_index, int radius) {
   float second_best = kNoEnergy;
@@ -306,8 +316,8 @@ float ImmaturePoint::MatchErrorBound(const Eigen::Vector2f& segment) const {
   // Small when the pattern's gradients point along the line (a), large when they are across
   // it (b).
   const Eigen::Vector2f normal(segment.y(), -segment.x());
-  const float a = segment.dot(gradient_tensor_ * segment);
-  const float b = normal.dot(gradient_tensor_ * normal);
+  const float a = QuadraticForm(gradient_tensor_, segment);
+  const float b = QuadraticForm(gradient_tensor_, normal);
   return a > 0.0f ? kMatchErrorFloor + kMatchErrorFloor * (a + b) / a
                   : std::numeric_limits<float>::infinity();
 }
