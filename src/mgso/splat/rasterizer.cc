@@ -253,11 +253,17 @@ class ForwardTile {
 
   void Composite(std::span<const TileInstance> list,
                  const std::vector<Rasterizer::GaussianRecord>& records, const RasterOptions& o) {
-    // The saturation test only for the renders that ask for it (training renders do not).
-    if (o.saturation_transmittance > 0.0f) {
-      CompositeList<true>(list, records, o);
+    // The saturation test only for the renders that ask for it (training renders do not),
+    // the depth only for those that want it (training renders do not either).
+    const bool saturate = o.saturation_transmittance > 0.0f;
+    if (saturate && o.render_depth) {
+      CompositeList<true, true>(list, records, o);
+    } else if (saturate) {
+      CompositeList<true, false>(list, records, o);
+    } else if (o.render_depth) {
+      CompositeList<false, true>(list, records, o);
     } else {
-      CompositeList<false>(list, records, o);
+      CompositeList<false, false>(list, records, o);
     }
   }
 
@@ -281,7 +287,7 @@ class ForwardTile {
   }
 
  private:
-  template <bool kSaturate>
+  template <bool kSaturate, bool kDepth>
   void CompositeList(std::span<const TileInstance> list,
                      const std::vector<Rasterizer::GaussianRecord>& records,
                      const RasterOptions& o) {
@@ -291,15 +297,15 @@ class ForwardTile {
       if ((k & 15) == 15 && AllDone()) break;
       const TileInstance& inst = list[k];
       if (FitsNarrow(inst.span)) {
-        CompositeInstance<kNarrowLanes, kSaturate>(k, inst, records[inst.rank], o);
+        CompositeInstance<kNarrowLanes, kSaturate, kDepth>(k, inst, records[inst.rank], o);
       } else {
-        CompositeInstance<kLanes, kSaturate>(k, inst, records[inst.rank], o);
+        CompositeInstance<kLanes, kSaturate, kDepth>(k, inst, records[inst.rank], o);
       }
     }
   }
 
   // Composites list entry k (one Gaussian) over its span, W pixels at a time.
-  template <int W, bool kSaturate>
+  template <int W, bool kSaturate, bool kDepth>
   void CompositeInstance(int k, const TileInstance& inst, const Rasterizer::GaussianRecord& rec,
                          const RasterOptions& o) {
     using F = FloatW<W>;
@@ -322,7 +328,7 @@ class ForwardTile {
         Store(r_ + at, Load<F>(r_ + at) + w * rec.rgb[0]);
         Store(g_ + at, Load<F>(g_ + at) + w * rec.rgb[1]);
         Store(b_ + at, Load<F>(b_ + at) + w * rec.rgb[2]);
-        Store(d_ + at, Load<F>(d_ + at) + w * rec.depth);
+        if constexpr (kDepth) Store(d_ + at, Load<F>(d_ + at) + w * rec.depth);
         const F t_stored = Select(add, t_next, Select(stop, -t, t));
         if constexpr (kSaturate) {
           Store(t_ + at, Select(add & (t_next < o.saturation_transmittance), -t_next, t_stored));
@@ -356,9 +362,9 @@ class BackwardTile {
  public:
   BackwardTile(const TileGeometry& geo, const RenderOutput& out, const PixelGradients& pg,
                const RasterOptions& o)
-      : geo_(geo) {
+      : geo_(geo), has_depth_(o.render_depth && !pg.depth.empty()) {
     const int width = out.width;
-    const bool has_depth = o.render_depth && !pg.depth.empty();
+    const bool has_depth = has_depth_;
     const bool has_alpha = !pg.alpha.empty();
     if (geo.rows < kTileSize || geo.cols < kTileSize) {
       // Pixels outside the image: no contributors, no gradient.
@@ -401,17 +407,21 @@ class BackwardTile {
     for (int k = n_used - 1; k >= 0; --k) {
       const TileInstance& inst = list[k];
       float* slot = slots + static_cast<std::size_t>(k) * kSlotValues;
-      if (FitsNarrow(inst.span)) {
-        Accumulate<kNarrowLanes>(k, inst, records[inst.rank], o, slot);
+      const bool narrow = FitsNarrow(inst.span);
+      if (has_depth_) {
+        narrow ? Accumulate<kNarrowLanes, true>(k, inst, records[inst.rank], o, slot)
+               : Accumulate<kLanes, true>(k, inst, records[inst.rank], o, slot);
       } else {
-        Accumulate<kLanes>(k, inst, records[inst.rank], o, slot);
+        narrow ? Accumulate<kNarrowLanes, false>(k, inst, records[inst.rank], o, slot)
+               : Accumulate<kLanes, false>(k, inst, records[inst.rank], o, slot);
       }
     }
   }
 
  private:
-  // Un-composites list entry k over its span, W pixels at a time, and writes its gradient.
-  template <int W>
+  // Un-composites list entry k over its span, W pixels at a time, and writes its gradient
+  // (∂L/∂depth only with kDepth: without a depth loss it is 0).
+  template <int W, bool kDepth>
   void Accumulate(int k, const TileInstance& inst, const Rasterizer::GaussianRecord& rec,
                   const RasterOptions& o, float* slot) {
     using F = FloatW<W>;
@@ -437,8 +447,12 @@ class BackwardTile {
         const F t = Select(pa.valid, t_behind * inv, t_behind);  // T_k
         Store(t_ + at, t);
         const F gr = Load<F>(gr_ + at), gg = Load<F>(gg_ + at), gb = Load<F>(gb_ + at);
-        const F gd = Load<F>(gd_ + at);
-        const F q = gr * rec.rgb[0] + gg * rec.rgb[1] + gb * rec.rgb[2] + gd * rec.depth;
+        F q = gr * rec.rgb[0] + gg * rec.rgb[1] + gb * rec.rgb[2];
+        F gd{};
+        if constexpr (kDepth) {
+          gd = Load<F>(gd_ + at);
+          q += gd * rec.depth;
+        }
         const F w = Select(pa.valid, pa.alpha * t, Splat<F>(0.0f));
         const F w_behind = Load<F>(w_ + at);
         const F v_alpha = t * q - w_behind * inv;
@@ -446,7 +460,7 @@ class BackwardTile {
         acc[kSlotR] += w * gr;
         acc[kSlotG] += w * gg;
         acc[kSlotB] += w * gb;
-        acc[kSlotDepth] += w * gd;
+        if constexpr (kDepth) acc[kSlotDepth] += w * gd;
         const F v_o = Select(pa.flows, v_alpha * pa.g, Splat<F>(0.0f));  // ∂L/∂o
         acc[kSlotOpacity] += v_o;
         const F v_power = v_o * rec.opacity;  // ∂L/∂power = ∂L/∂G · G
@@ -470,6 +484,7 @@ class BackwardTile {
   }
 
   TileGeometry geo_;
+  bool has_depth_;
   alignas(64) float t_[kTilePixels];
   alignas(64) float w_[kTilePixels];
   alignas(64) float gr_[kTilePixels];

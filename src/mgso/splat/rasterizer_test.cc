@@ -529,6 +529,16 @@ TEST(Rasterizer, WithoutDepthTheDepthImageIsEmptyAndIgnored) {
   without.Backward(g, out, pg, &grads);
   EXPECT_EQ(grads.mean2d, grads_with.mean2d);
   for (float v : grads.depth) EXPECT_EQ(v, 0.0f);
+  // The depth-free kernels give what the full ones give for a zero depth gradient.
+  PixelGradients zero_depth = pg;
+  std::fill(zero_depth.depth.begin(), zero_depth.depth.end(), 0.0f);
+  ProjectedGradients grads_zero;
+  with.Backward(g, out_with, zero_depth, &grads_zero);
+  EXPECT_EQ(grads.rgb, grads_zero.rgb);
+  EXPECT_EQ(grads.opacity, grads_zero.opacity);
+  EXPECT_EQ(grads.mean2d, grads_zero.mean2d);
+  EXPECT_EQ(grads.conic, grads_zero.conic);
+  EXPECT_EQ(grads.abs_mean2d, grads_zero.abs_mean2d);
 }
 
 TEST(Rasterizer, BackwardOverwritesAndBuffersAreReused) {

@@ -6,6 +6,16 @@
 #include "mgso/util/error.h"
 
 namespace mgso::splat {
+namespace {
+
+// The loss compares colours only: the training render composites no depth (a quarter of
+// the rasterizer's per-pixel accumulations, forward and backward).
+RenderOptions WithoutDepth(RenderOptions options) {
+  options.raster.render_depth = false;
+  return options;
+}
+
+}  // namespace
 
 void TrainerOptions::Validate(std::string_view at) const {
   const std::string prefix(at);
@@ -19,7 +29,7 @@ Trainer::Trainer(TrainerOptions options, Gaussians initial, float scene_extent)
     : options_(std::move(options)),
       gaussians_(std::move(initial)),
       scene_extent_(scene_extent),
-      renderer_(options_.render),
+      renderer_(WithoutDepth(options_.render)),
       loss_(options_.loss),
       adam_(options_.adam, scene_extent),
       densifier_(options_.densification) {
