@@ -148,14 +148,14 @@ void ReplayTable(const std::vector<Frame>& frames, const PinholeCamera& camera, 
     odometry::WindowUpdateEvent update;
     for (const int w : window) {
       const auto wk = static_cast<std::size_t>(w);
-      update.keyframes.push_back({w, frames[wk].world_from_cam, points[wk]});
+      update.keyframes.push_back({w, frames[wk].world_from_cam, points[wk], {}});
     }
     mapper.Handle(update);
     if (window.size() > 5) {
       const auto leaving = static_cast<std::size_t>(window.front());
       window.erase(window.begin());
-      mapper.Handle(odometry::KeyframeFinalEvent{static_cast<int>(leaving), 0,
-                                                 frames[leaving].world_from_cam, points[leaving]});
+      mapper.Handle(odometry::KeyframeFinalEvent{
+          static_cast<int>(leaving), 0, frames[leaving].world_from_cam, points[leaving], -1, {}});
     }
     for (int i = 0; i < steps; ++i) mapper.TrainStep();
   }

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "mgso/eval/render_evaluation.h"
 #include "mgso/io/config.h"
 #include "mgso/io/point_cloud_ply.h"
 #include "mgso/io/trajectory.h"
@@ -69,6 +70,14 @@ void ExpectCompleteOutputs(const fs::path& out, int frames, TrackingBounds bound
   EXPECT_LE(static_cast<int>(trajectory.size()), frames);
   EXPECT_GE(keyframes.size(), 3u);
   EXPECT_GE(trajectory.front().timestamp, 1.0);  // input timestamps (synth starts at 1 s)
+
+  // One exposure per tracked frame of the map's segment, the first (its first keyframe's)
+  // the identity: the map holds that keyframe's colours.
+  const std::vector<eval::FrameExposure> exposures = eval::ReadExposures(out / "exposure.txt");
+  ASSERT_FALSE(exposures.empty());
+  EXPECT_LE(exposures.size(), trajectory.size());
+  EXPECT_EQ(exposures.front().exposure.gain, 1.0f);
+  for (const eval::FrameExposure& e : exposures) EXPECT_GT(e.exposure.gain, 0.0f);
 
   const splat::Gaussians map = splat::ReadSplatPly(out / "map.ply");
   EXPECT_GT(map.size(), 1000);

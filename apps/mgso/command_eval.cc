@@ -49,6 +49,7 @@ struct RenderArgs {
   std::string trajectory;
   std::string format;
   std::string calibration;
+  std::string exposure;  // exposure.txt of the run (frame = gain · map + offset)
   std::string lpips_weights;
   std::string save;
   eval::RenderEvalOptions options;
@@ -240,8 +241,11 @@ int RunRender(RenderArgs args) {
       SaveFrame(args.save, q, render, input);
     };
   }
+  std::vector<eval::FrameExposure> exposures;
+  if (!args.exposure.empty()) exposures = eval::ReadExposures(args.exposure);
   const eval::RenderEvaluation r =
-      eval::EvaluateRenders(*dataset, map, poses, args.options, lpips.get(), save);
+      eval::EvaluateRenders(*dataset, map, poses, args.options, lpips.get(), save,
+                            exposures.empty() ? nullptr : &exposures);
   const json out = RenderJson(args, r, size, poses_name);
   if (!args.save.empty())
     io::WriteTextFileAtomic(fs::path(args.save) / "results.json", out.dump(2) + "\n");
@@ -359,6 +363,8 @@ void RegisterEvalSubcommands(CLI::App* eval, std::function<int()>* run) {
   render_cmd->add_option("--save", render->save, "write renders/, gt/, compare/ and results.json");
   render_cmd->add_option("--format", render->format, "force the dataset format");
   render_cmd->add_option("--calib", render->calibration, "DSO camera.txt overriding the dataset's");
+  render_cmd->add_option("--exposure", render->exposure,
+                         "the run's exposure.txt: compare each render at its frame's exposure");
   render_cmd->add_option("--set", render->overrides, "override one option, key=value (repeatable)")
       ->allow_extra_args(false);
   render_cmd->add_flag("--json", render->json, "print the result as JSON");

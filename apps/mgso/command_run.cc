@@ -117,7 +117,8 @@ nlohmann::json EvaluateMap(io::Dataset& dataset, const system::SlamConfig& confi
                       q.index, q.psnr);
         WriteImage(renders_dir / name, eval::RenderComparison(reference, render, caption));
         ++written;
-      });
+      },
+      &result.map_exposures);
   out["psnr_db"] = evaluation.psnr;
   out["ssim"] = evaluation.ssim;
   out["frames"] = evaluation.frames.size();
@@ -166,6 +167,12 @@ int RunRunCommand(const RunArgs& args) {
                           system::FormatLatencies(result.frame_latencies));
   io::WritePointCloudPly(out / "points.ply", result.points);
   splat::WriteSplatPly(out / "map.ply", result.map);
+  // The frames' exposures relative to the map's colours: what a render must be compared at.
+  if (config.mapping.exposure != "off") {
+    io::WriteTextFileAtomic(out / "exposure.txt", eval::FormatExposures(result.map_exposures));
+  } else {
+    std::filesystem::remove(out / "exposure.txt");  // a previous run's would not apply
+  }
   const std::uintmax_t map_bytes = std::filesystem::file_size(out / "map.ply");
 
   nlohmann::json metrics;

@@ -1,6 +1,7 @@
 #include "mgso/eval/render_evaluation.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -13,22 +14,34 @@
 namespace mgso::eval {
 namespace {
 
-// The estimated pose nearest in time to t within tolerance; poses sorted by time.
-std::optional<SE3d> PoseAt(const std::vector<io::TimedPose>& poses, double t, double tolerance) {
-  const auto it =
-      std::lower_bound(poses.begin(), poses.end(), t,
-                       [](const io::TimedPose& p, double v) { return p.timestamp < v; });
-  std::optional<SE3d> best;
+// The `member` of the item (sorted by timestamp) nearest t within `tolerance`.
+template <class Item, class Value>
+std::optional<Value> NearestWithin(const std::vector<Item>& items, double t, double tolerance,
+                                   Value Item::*member) {
+  const auto it = std::lower_bound(items.begin(), items.end(), t,
+                                   [](const Item& item, double v) { return item.timestamp < v; });
+  std::optional<Value> best;
   double best_dt = tolerance;
-  for (auto c : {it, it == poses.begin() ? poses.end() : it - 1}) {
-    if (c == poses.end()) continue;
+  for (auto c : {it, it == items.begin() ? items.end() : it - 1}) {
+    if (c == items.end()) continue;
     const double dt = std::abs(c->timestamp - t);
     if (dt <= best_dt) {
       best_dt = dt;
-      best = c->world_from_cam;
+      best = (*c).*member;
     }
   }
   return best;
+}
+
+// The estimated pose nearest in time to t within tolerance; poses sorted by time.
+std::optional<SE3d> PoseAt(const std::vector<io::TimedPose>& poses, double t, double tolerance) {
+  return NearestWithin(poses, t, tolerance, &io::TimedPose::world_from_cam);
+}
+
+splat::ColourAffine ExposureAt(const std::vector<FrameExposure>& exposures, double t,
+                               double tolerance) {
+  return NearestWithin(exposures, t, tolerance, &FrameExposure::exposure)
+      .value_or(splat::ColourAffine{});
 }
 
 void Summarize(const Lpips* lpips, RenderEvaluation* result) {
@@ -95,19 +108,58 @@ PinholeCamera BoxDownscaleCamera(const PinholeCamera& camera, int factor) {
   return out;
 }
 
-ImageRgb8 QuantizeRender(const splat::RenderOutput& output) {
+ImageRgb8 QuantizeRender(const splat::RenderOutput& output, splat::ColourAffine exposure) {
   ImageRgb8 image(output.width, output.height);
   for (std::size_t k = 0; k < output.color.size(); ++k) {
-    image.data()[k] =
-        static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(output.color[k], 0.0f, 1.0f)));
+    image.data()[k] = static_cast<std::uint8_t>(
+        std::lround(255.0f * std::clamp(exposure.Apply(output.color[k]), 0.0f, 1.0f)));
   }
   return image;
+}
+
+std::string FormatExposures(const std::vector<FrameExposure>& exposures) {
+  std::string text = "# timestamp gain offset (frame = gain * map colour + offset)\n";
+  char buffer[64];
+  for (const FrameExposure& e : exposures) {
+    for (const double value : {e.timestamp, static_cast<double>(e.exposure.gain),
+                               static_cast<double>(e.exposure.offset)}) {
+      const auto end = std::to_chars(buffer, buffer + sizeof(buffer), value).ptr;
+      text.append(buffer, end);
+      text.push_back(' ');
+    }
+    text.back() = '\n';
+  }
+  return text;
+}
+
+std::vector<FrameExposure> ReadExposures(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "cannot open the exposure file");
+  std::vector<FrameExposure> exposures;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    double t = 0.0, gain = 0.0, offset = 0.0;
+    std::string extra;
+    if (!(words >> t >> gain >> offset) || (words >> extra) || !std::isfinite(t) || !(gain > 0.0) ||
+        !std::isfinite(gain) || !std::isfinite(offset)) {
+      throw InputError(path.string(), number,
+                       "expected 'timestamp gain offset' with a positive gain");
+    }
+    if (!exposures.empty() && !(t > exposures.back().timestamp)) {
+      throw InputError(path.string(), number, "timestamps must increase");
+    }
+    exposures.push_back({t, {static_cast<float>(gain), static_cast<float>(offset)}});
+  }
+  return exposures;
 }
 
 RenderEvaluation EvaluateRenders(io::Dataset& dataset, const splat::Gaussians& map,
                                  const SegmentedTrajectory& trajectory,
                                  const RenderEvalOptions& options, const Lpips* lpips,
-                                 const RenderFrameCallback& on_frame) {
+                                 const RenderFrameCallback& on_frame,
+                                 const std::vector<FrameExposure>* exposures) {
   options.Validate();
   const io::SequenceInfo& info = dataset.info();
   const Undistorter undistorter(
@@ -147,7 +199,10 @@ RenderEvaluation EvaluateRenders(io::Dataset& dataset, const splat::Gaussians& m
     if (!frame) frame = dataset.ReadFrame(i);
     const ImageRgb8 reference = BoxDownscale(undistorter.Undistort(frame->rgb), factor);
     view.cam_from_world = world_from_cam->Inverse();
-    const ImageRgb8 render = QuantizeRender(renderer.Render(map, view));
+    const ImageRgb8 render = QuantizeRender(
+        renderer.Render(map, view), exposures == nullptr
+                                        ? splat::ColourAffine{}
+                                        : ExposureAt(*exposures, t, options.max_time_difference_s));
     FrameQuality quality{i, t, frame->source, 0.0, 0.0, std::nullopt};
     const std::string render_name = "render of frame " + std::to_string(i);
     quality.psnr = Psnr(render, reference, render_name, frame->source);

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -35,9 +38,13 @@ splat::Gaussians Wall() {
 SE3d PoseOf(int i) { return SE3d(SO3d(), Vec3d(0.02 * i, 0.0, 0.0)); }
 
 // A DSO-folder dataset of `frames` images rendered from the map (so that a render at the same
-// pose reproduces them exactly), at width × height with focal length f.
-std::filesystem::path WriteDataset(const testing::ScopedTempDir& dir, const splat::Gaussians& map,
-                                   int frames, int width, int height, double f) {
+// pose reproduces them exactly), at width × height with focal length f; frame i at
+// exposure(i) when given.
+std::filesystem::path WriteDataset(
+    const testing::ScopedTempDir& dir, const splat::Gaussians& map, int frames, int width,
+    int height, double f, const std::function<splat::ColourAffine(int)>& exposure = [](int) {
+      return splat::ColourAffine{};
+    }) {
   const std::filesystem::path root = dir.path() / "seq";
   char camera[256];
   std::snprintf(camera, sizeof(camera), "Pinhole %g %g %g %g 0\n%d %d\nnone\n%d %d\n", f, f,
@@ -52,7 +59,7 @@ std::filesystem::path WriteDataset(const testing::ScopedTempDir& dir, const spla
     char name[64];
     std::snprintf(name, sizeof(name), "images/%05d.png", i);
     std::filesystem::create_directories(root / "images");
-    WriteImage(root / name, QuantizeRender(renderer.Render(map, view)));
+    WriteImage(root / name, QuantizeRender(renderer.Render(map, view), exposure(i)));
     times += std::to_string(i) + " " + std::to_string(10.0 + i / 30.0) + "\n";
   }
   dir.WriteFile("seq/times.txt", times);
@@ -105,6 +112,53 @@ TEST(EvaluateRenders, RendersAtTheEstimatedPosesOfTheStride) {
   const RenderEvaluation off = EvaluateRenders(*dataset, map, shifted, options, nullptr);
   EXPECT_EQ(off.frames.size(), 4u);
   EXPECT_LT(off.psnr, 35.0);
+}
+
+TEST(EvaluateRenders, RendersAreComparedAtTheirFramesExposure) {
+  testing::ScopedTempDir dir;
+  const splat::Gaussians map = Wall();
+  const auto exposure = [](int i) { return splat::ColourAffine{0.5f + 0.2f * i, 0.02f}; };
+  auto dataset = io::OpenDataset(WriteDataset(dir, map, 4, 64, 48, 50.0, exposure), {});
+  RenderEvalOptions options;
+  options.every = 1;
+  const SegmentedTrajectory poses = Trajectory(4, -1);
+  std::vector<FrameExposure> exposures;
+  for (int i = 0; i < 4; ++i)
+    exposures.push_back({poses.segments[0].poses[i].timestamp, exposure(i)});
+  const RenderEvaluation as_rendered = EvaluateRenders(*dataset, map, poses, options, nullptr);
+  EXPECT_LT(as_rendered.psnr, 25.0);
+  const RenderEvaluation exposed =
+      EvaluateRenders(*dataset, map, poses, options, nullptr, {}, &exposures);
+  EXPECT_DOUBLE_EQ(exposed.psnr, 100.0);  // the frames are the renders at these exposures
+  // A frame without an exposure within the tolerance is compared as rendered.
+  exposures.erase(exposures.begin() + 1);
+  const RenderEvaluation partial =
+      EvaluateRenders(*dataset, map, poses, options, nullptr, {}, &exposures);
+  EXPECT_DOUBLE_EQ(partial.frames[0].psnr, 100.0);
+  EXPECT_LT(partial.frames[1].psnr, 30.0);
+}
+
+TEST(Exposures, RoundTripAndMalformedLinesNameTheFile) {
+  testing::ScopedTempDir dir;
+  const std::vector<FrameExposure> exposures = {{1.0, {1.0f, 0.0f}},
+                                                {1.0333333333333332, {0.7312f, -0.0125f}}};
+  const std::filesystem::path path = dir.WriteFile("exposure.txt", FormatExposures(exposures));
+  const std::vector<FrameExposure> read = ReadExposures(path);
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_EQ(read[1].timestamp, exposures[1].timestamp);
+  EXPECT_EQ(read[1].exposure.gain, exposures[1].exposure.gain);
+  EXPECT_EQ(read[1].exposure.offset, exposures[1].exposure.offset);
+  for (const char* bad : {"1 0.5\n", "1 0 0.1\n", "1 -2 0\n", "1 nan 0\n", "1 1 0 4\n",
+                          "2 1 0\n1 1 0\n", "x 1 0\n"}) {
+    const std::filesystem::path file = dir.WriteFile("bad.txt", bad);
+    try {
+      ReadExposures(file);
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.txt"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(ReadExposures(dir.path() / "missing.txt"), InputError);
 }
 
 TEST(EvaluateRenders, ScaleRendersAtTheMapsResolution) {

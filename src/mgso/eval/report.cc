@@ -208,6 +208,7 @@ struct RunFolder {
   std::string config;
   std::optional<fs::path> trajectory;
   std::optional<fs::path> map;
+  std::optional<fs::path> exposure;  // exposure.txt: the frames' exposure relative to the map
   std::vector<fs::path> renders;
 };
 
@@ -226,6 +227,7 @@ RunFolder ScanRunFolder(const fs::path& dir) {
   if (fs::exists(dir / "config.yaml")) run.config = io::ReadTextFile(dir / "config.yaml");
   if (fs::exists(dir / "trajectory.txt")) run.trajectory = dir / "trajectory.txt";
   if (fs::exists(dir / "map.ply")) run.map = dir / "map.ply";
+  if (fs::exists(dir / "exposure.txt")) run.exposure = dir / "exposure.txt";
   if (fs::is_directory(dir / "renders")) {
     for (const fs::directory_entry& e : fs::directory_iterator(dir / "renders")) {
       if (e.path().extension() == ".png") run.renders.push_back(e.path());
@@ -372,15 +374,16 @@ std::vector<int> ExampleFrames(const RenderEvaluation& r, int count) {
 
 void RenderSection(io::Dataset& dataset, const splat::Gaussians& map,
                    const SegmentedTrajectory& poses, const std::string& poses_name,
-                   const ReportOptions& options, const fs::path& folder, Document* doc,
-                   json* report) {
+                   const std::vector<FrameExposure>* exposures, const ReportOptions& options,
+                   const fs::path& folder, Document* doc, json* report) {
   std::unique_ptr<Lpips> lpips;
   if (!options.lpips_weights.empty()) {
     lpips = std::make_unique<Lpips>(Lpips::Load(options.lpips_weights, options.lpips));
   }
   spdlog::info("report: rendering the frames with index % {} == 0 at the {} poses",
                options.render.every, poses_name);
-  const RenderEvaluation r = EvaluateRenders(dataset, map, poses, options.render, lpips.get());
+  const RenderEvaluation r =
+      EvaluateRenders(dataset, map, poses, options.render, lpips.get(), {}, exposures);
   doc->Heading("Rendering");
   char text[512];
   std::snprintf(text, sizeof(text),
@@ -408,16 +411,17 @@ void RenderSection(io::Dataset& dataset, const splat::Gaussians& map,
     one.first_frame = index;
     one.last_frame = index + 1;
     one.every = 1;
-    EvaluateRenders(dataset, map, poses, one, nullptr,
-                    [&](const FrameQuality& q, const ImageRgb8& render, const ImageRgb8& input) {
-                      char caption[128];
-                      std::snprintf(caption, sizeof(caption), "frame %d: PSNR %.2f dB, SSIM %.3f",
-                                    q.index, q.psnr, q.ssim);
-                      char name[64];
-                      std::snprintf(name, sizeof(name), "render_%06d.png", q.index);
-                      WriteFigure(folder, name, RenderComparison(input, render, caption), caption,
-                                  doc);
-                    });
+    EvaluateRenders(
+        dataset, map, poses, one, nullptr,
+        [&](const FrameQuality& q, const ImageRgb8& render, const ImageRgb8& input) {
+          char caption[128];
+          std::snprintf(caption, sizeof(caption), "frame %d: PSNR %.2f dB, SSIM %.3f", q.index,
+                        q.psnr, q.ssim);
+          char name[64];
+          std::snprintf(name, sizeof(name), "render_%06d.png", q.index);
+          WriteFigure(folder, name, RenderComparison(input, render, caption), caption, doc);
+        },
+        exposures);
   }
   json frames = json::array();
   for (const FrameQuality& f : r.frames) {
@@ -572,7 +576,11 @@ ReportResult WriteReport(const fs::path& run_dir, const fs::path& output,
         result.notes.push_back("no poses to render the map at (no trajectory, no ground truth)");
       } else {
         const splat::Gaussians map = splat::ReadSplatPly(*run.map);
-        RenderSection(*dataset, map, poses, poses_name, render_options, output, &body, &report);
+        // The frames' exposures go with the run's own poses, not with the ground truth.
+        std::vector<FrameExposure> exposures;
+        if (trajectory && run.exposure) exposures = ReadExposures(*run.exposure);
+        RenderSection(*dataset, map, poses, poses_name, exposures.empty() ? nullptr : &exposures,
+                      render_options, output, &body, &report);
       }
     }
   }

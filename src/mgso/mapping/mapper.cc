@@ -25,6 +25,7 @@ struct Mapper::TrainingKeyframe {
   int frame_id = 0;
   double timestamp = 0.0;
   SE3d world_from_cam;
+  odometry::FrameBrightness brightness;  // current, as the pose
   std::shared_ptr<const ImageRgb8> rgb;  // level 0 of the pyramid, converted when used
   // [L] Gaussian-pyramid levels 1..L in [0, 1]; freed once the keyframe's schedule has
   // reached full resolution.
@@ -44,6 +45,8 @@ struct Mapper::Segment {
   int id;
   std::map<int, TrainingKeyframe> keyframes;
   TimesOfUseSampler sampler;
+  // The first keyframe's brightness: the map's colours are those of its exposure.
+  std::optional<odometry::FrameBrightness> reference;
   splat::Gaussians pending;                 // the map until the first training step
   std::unique_ptr<splat::Trainer> trainer;  // from the first training step on
   std::vector<float> seeded_depths;         // camera depths seeded before training starts
@@ -181,7 +184,8 @@ void Mapper::HandleEvent(const odometry::KeyframeEvent& event) {
   Segment& segment = GetOrCreateSegment(event.segment);
   current_segment_ = event.segment;
   if (TrainingKeyframe* known = FindKeyframe(segment, event.keyframe_id)) {
-    UpdatePose(*known, event.world_from_cam);  // announced twice: keep the first image
+    // Announced twice: keep the first image.
+    UpdatePose(*known, event.world_from_cam, event.brightness);
     RequestSeed(segment.id, known->id, event.points, SeedPass::kUpdate);
     return;
   }
@@ -199,6 +203,8 @@ void Mapper::HandleEvent(const odometry::KeyframeEvent& event) {
   keyframe.frame_id = event.frame_id;
   keyframe.timestamp = event.timestamp;
   keyframe.world_from_cam = event.world_from_cam;
+  keyframe.brightness = event.brightness;
+  if (!segment.reference && event.brightness.known) segment.reference = event.brightness;
   keyframe.rgb = event.rgb;
   keyframe.sub_levels = CoarseLevels(*event.rgb, options_.pyramid.num_sub_levels());
   keyframe.schedule = PyramidSchedule(options_.pyramid.sub_level_uses);
@@ -224,7 +230,7 @@ void Mapper::HandleEvent(const odometry::WindowUpdateEvent& event) {
       ++stats_.unknown_keyframe_events;
       continue;
     }
-    UpdatePose(*keyframe, entry.world_from_cam);
+    UpdatePose(*keyframe, entry.world_from_cam, entry.brightness);
     known.emplace_back(keyframe, &entry);
   }
   for (const auto& [keyframe, entry] : known) {
@@ -240,7 +246,7 @@ void Mapper::HandleEvent(const odometry::KeyframeFinalEvent& event) {
     ++stats_.unknown_keyframe_events;
     return;
   }
-  UpdatePose(*keyframe, event.world_from_cam);
+  UpdatePose(*keyframe, event.world_from_cam, event.brightness);
   RequestSeed(segment->id, keyframe->id, event.points, SeedPass::kFinal);
 }
 
@@ -272,17 +278,57 @@ Mapper::TrainingKeyframe* Mapper::FindKeyframe(Segment& segment, int keyframe_id
   return it == segment.keyframes.end() ? nullptr : &it->second;
 }
 
-void Mapper::UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam) {
+void Mapper::UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam,
+                        const odometry::FrameBrightness& brightness) {
   // Only the training view moves: the Gaussians seeded from the keyframe stay where they
   // are in the world, and training reconciles them with the refined poses.
   keyframe.world_from_cam = world_from_cam;
+  if (brightness.known) keyframe.brightness = brightness;
   ++stats_.pose_updates;
+}
+
+splat::ColourAffine Mapper::ExposureOf(const Segment& segment,
+                                       const odometry::FrameBrightness& brightness) const {
+  if (options_.exposure == "off" || !brightness.known || !segment.reference) return {};
+  const odometry::FrameBrightness& r = *segment.reference;
+  const bool timed = brightness.timed && r.timed;
+  if (options_.exposure == "times" || (options_.exposure == "auto" && timed)) {
+    // The exposure times explain the brightness; the odometry's a and b, free without a
+    // photometric calibration, drift (gains of 0.85-1.0 with offsets of up to 20 levels on
+    // a constant-exposure sequence) and would only add that drift.
+    if (!timed) return {};
+    const double gain = brightness.exposure / r.exposure;
+    if (!(gain > 0.0) || !std::isfinite(gain)) return {};
+    return {static_cast<float>(gain), 0.0f};
+  }
+  // I_k = t_k·e^{a_k}·B + b_k for every keyframe k (DSO's model, 8-bit levels), and the map
+  // holds the reference r's view of B: M = (t_r·e^{a_r}·B + b_r)/255. So
+  // I_k/255 = g·M + (b_k − g·b_r)/255 with g = t_k·e^{a_k} / (t_r·e^{a_r}).
+  const double gain = brightness.Gain() / r.Gain();
+  if (!(gain > 0.0) || !std::isfinite(gain)) return {};
+  return {static_cast<float>(gain), static_cast<float>((brightness.b - gain * r.b) / 255.0)};
+}
+
+splat::ColourAffine Mapper::ExposureOf(int segment,
+                                       const odometry::FrameBrightness& brightness) const {
+  const Segment* found = FindSegment(segment);
+  return found == nullptr ? splat::ColourAffine{} : ExposureOf(*found, brightness);
 }
 
 void Mapper::SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
                           const std::vector<odometry::KeyframePoint>& points, SeedPass pass) {
   if (keyframe.final) return;
-  SeedPassResult result = seeder_.Seed(segment.map(), keyframe.world_from_cam, points, pass,
+  // The points carry the keyframe image's colours; the map holds the reference exposure's.
+  const splat::ColourAffine exposure = ExposureOf(segment, keyframe.brightness);
+  std::vector<odometry::KeyframePoint> reference_colours;
+  if (!exposure.identity()) {
+    reference_colours = points;
+    for (odometry::KeyframePoint& p : reference_colours) {
+      for (float& c : p.rgb) c = exposure.Invert(c);
+    }
+  }
+  SeedPassResult result = seeder_.Seed(segment.map(), keyframe.world_from_cam,
+                                       exposure.identity() ? points : reference_colours, pass,
                                        &keyframe.seed_mask, &seed_renderer_);
   const SeedPassStats& pass_stats = result.stats;
   if (!pass_stats.ran) {
@@ -387,7 +433,8 @@ bool Mapper::TrainStep(int segment_id) {
   ++keyframe.uses;
 
   const splat::View view{camera_.AtPyramidLevel(level), keyframe.world_from_cam.Inverse()};
-  const splat::TrainStepStats step = segment->trainer->Step(view, Target(keyframe, level));
+  const splat::TrainStepStats step = segment->trainer->Step(
+      view, Target(keyframe, level), nullptr, ExposureOf(*segment, keyframe.brightness));
   // Past its coarse uses a keyframe trains at full resolution for ever: its coarse levels
   // are never read again, and only the shared 8-bit image stays.
   if (keyframe.schedule.PeekLevel() == 0) std::vector<ImageRgbF>().swap(keyframe.sub_levels);
@@ -467,7 +514,7 @@ std::vector<int> Mapper::KeyframeIds(int segment) const {
   return ids;
 }
 
-ImageRgb8 Mapper::Render(int segment, const SE3d& world_from_cam) {
+ImageRgb8 Mapper::Render(int segment, const SE3d& world_from_cam, splat::ColourAffine exposure) {
   const splat::Gaussians& map = Map(segment);
   ImageRgb8 image(camera_.width, camera_.height);
   if (map.empty()) {
@@ -483,8 +530,8 @@ ImageRgb8 Mapper::Render(int segment, const SE3d& world_from_cam) {
   const splat::RenderOutput& output =
       renderer_.Render(map, splat::View{camera_, world_from_cam.Inverse()});
   for (std::size_t k = 0; k < output.color.size(); ++k) {
-    image.data()[k] =
-        static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(output.color[k], 0.0f, 1.0f)));
+    image.data()[k] = static_cast<std::uint8_t>(
+        std::lround(255.0f * std::clamp(exposure.Apply(output.color[k]), 0.0f, 1.0f)));
   }
   return image;
 }

@@ -136,8 +136,14 @@ class Mapper {
   std::vector<int> KeyframeIds(int segment) const;
 
   // The map of `segment` rendered at full resolution from world_from_cam, clamped to
-  // [0, 1] and rounded to 8 bits (the background where the segment has no map).
-  ImageRgb8 Render(int segment, const SE3d& world_from_cam);
+  // [0, 1] and rounded to 8 bits (the background where the segment has no map), in the
+  // map's reference colours or, given the exposure, as a camera at that exposure sees it.
+  ImageRgb8 Render(int segment, const SE3d& world_from_cam, splat::ColourAffine exposure = {});
+
+  // How an image of the given brightness relates to the segment's map colours (image =
+  // gain · map + offset, see MapperOptions::exposure); the identity while the segment has
+  // no keyframe, for an unknown brightness, or with compensation off.
+  splat::ColourAffine ExposureOf(int segment, const odometry::FrameBrightness& brightness) const;
 
   const MapperStepInfo& last_step() const { return last_step_; }
   MapperStats stats() const;
@@ -167,7 +173,10 @@ class Mapper {
   Segment* FindSegment(int segment);
   const Segment* FindSegment(int segment) const;
   TrainingKeyframe* FindKeyframe(Segment& segment, int keyframe_id);
-  void UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam);
+  void UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam,
+                  const odometry::FrameBrightness& brightness);
+  splat::ColourAffine ExposureOf(const Segment& segment,
+                                 const odometry::FrameBrightness& brightness) const;
   void SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
                     const std::vector<odometry::KeyframePoint>& points, SeedPass pass);
   void AddGaussians(Segment& segment, const splat::Gaussians& gaussians);

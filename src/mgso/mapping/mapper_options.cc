@@ -65,6 +65,8 @@ void MapperOptions::Validate() const {
           "mapping.extent.depth_factor", "must be finite and non-negative");
   Require(extent.camera_factor > 0.0 || extent.depth_factor > 0.0, "mapping.extent",
           "camera_factor and depth_factor cannot both be 0");
+  Require(exposure == "auto" || exposure == "times" || exposure == "affine" || exposure == "off",
+          "mapping.exposure", "must be auto, times, affine or off");
   trainer.Validate("mapping.trainer.");
 }
 

@@ -122,10 +122,21 @@ struct MapperOptions {
   SamplingOptions sampling;
   ExtentOptions extent;
   splat::TrainerOptions trainer = DefaultMapperTrainerOptions();
+  // Exposure compensation. The map holds the colours of its segment's first keyframe's
+  // exposure; every keyframe's training target and seed colours are related to them by a
+  // gain and offset, so that a camera's auto exposure does not blur the map:
+  //  - "times": the ratio of the frames' exposure times (DSO's times.txt), no offset;
+  //  - "affine": the odometry's photometric state, gain t·e^a relative to the reference's
+  //    and offset from b (DSO's brightness model, for cameras that record no exposure);
+  //  - "auto" (default): "times" where both frames have exposure times, else "affine";
+  //  - "off": every image taken as it is.
+  // Measured in docs/mapping.md ("Exposure").
+  std::string exposure = "auto";
 
   template <class V>
   void VisitFields(V&& v) {
     v("seed", seed);
+    v("exposure", exposure);
     v("seeding", seeding);
     v("pyramid", pyramid);
     v("sampling", sampling);

@@ -41,23 +41,33 @@ void Replay(const SyntheticSequence& sequence, Mapper& mapper, Between&& between
     window.push_back(k);
     odometry::WindowUpdateEvent update;
     for (const int w : window) {
-      update.keyframes.push_back({w, sequence.keyframes[static_cast<std::size_t>(w)].world_from_cam,
-                                  points[static_cast<std::size_t>(w)]});
+      update.keyframes.push_back({w,
+                                  sequence.keyframes[static_cast<std::size_t>(w)].world_from_cam,
+                                  points[static_cast<std::size_t>(w)],
+                                  {}});
     }
     mapper.Handle(update);
     if (static_cast<int>(window.size()) > kWindow) {
       const int leaving = window.front();
       window.pop_front();
       mapper.Handle(odometry::KeyframeFinalEvent{
-          leaving, 0, sequence.keyframes[static_cast<std::size_t>(leaving)].world_from_cam,
-          points[static_cast<std::size_t>(leaving)]});
+          leaving,
+          0,
+          sequence.keyframes[static_cast<std::size_t>(leaving)].world_from_cam,
+          points[static_cast<std::size_t>(leaving)],
+          -1,
+          {}});
     }
     between();
   }
   for (const int w : window) {
-    mapper.Handle(odometry::KeyframeFinalEvent{
-        w, 0, sequence.keyframes[static_cast<std::size_t>(w)].world_from_cam,
-        points[static_cast<std::size_t>(w)]});
+    mapper.Handle(
+        odometry::KeyframeFinalEvent{w,
+                                     0,
+                                     sequence.keyframes[static_cast<std::size_t>(w)].world_from_cam,
+                                     points[static_cast<std::size_t>(w)],
+                                     -1,
+                                     {}});
   }
 }
 

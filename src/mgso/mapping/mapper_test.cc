@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -74,6 +75,106 @@ MapperOptions TestOptions() {
   return options;
 }
 
+// DSO's brightness of a frame: exposure time t, affine (a, b) with b in 8-bit levels;
+// `timed`: t is a recorded exposure time (else the odometry's 1).
+odometry::FrameBrightness Brightness(double exposure, double a, double b, bool timed = false) {
+  return {true, timed, exposure, a, b};
+}
+
+TEST(Mapper, ExposureRelatesEveryKeyframeToTheFirstOnesColours) {
+  Mapper mapper(TestOptions(), MapperTestCamera());
+  EXPECT_TRUE(mapper.ExposureOf(0, Brightness(5.0, 0.0, 0.0)).identity());  // no segment yet
+  odometry::KeyframeEvent first = Keyframe(1, 0, Pose(0.0));
+  first.brightness = Brightness(10.0, 0.2, 4.0);
+  mapper.Handle(first);
+  // I = t·e^a·B + b: a frame at half the exposure time, a = 0.3 and b = 10 sees
+  // g = 5·e^0.3 / (10·e^0.2) times the first keyframe's colours, plus (10 − g·4)/255.
+  const splat::ColourAffine half = mapper.ExposureOf(0, Brightness(5.0, 0.3, 10.0));
+  const double gain = 5.0 * std::exp(0.3) / (10.0 * std::exp(0.2));
+  EXPECT_NEAR(half.gain, gain, 1e-6);
+  EXPECT_NEAR(half.offset, (10.0 - gain * 4.0) / 255.0, 1e-7);
+  EXPECT_TRUE(mapper.ExposureOf(0, first.brightness).identity());
+  EXPECT_TRUE(mapper.ExposureOf(0, odometry::FrameBrightness{}).identity());  // unknown
+
+  MapperOptions off = TestOptions();
+  off.exposure = "off";
+  Mapper plain(off, MapperTestCamera());
+  plain.Handle(first);
+  EXPECT_TRUE(plain.ExposureOf(0, Brightness(5.0, 0.3, 10.0)).identity());
+}
+
+TEST(Mapper, RecordedExposureTimesAloneSetTheGainWhereBothFramesHaveThem) {
+  odometry::KeyframeEvent first = Keyframe(1, 0, Pose(0.0));
+  first.brightness = Brightness(10.0, 0.2, 4.0, /*timed=*/true);
+  const odometry::FrameBrightness timed = Brightness(5.0, 0.3, 10.0, true);
+  const odometry::FrameBrightness untimed = Brightness(1.0, 0.3, 10.0, false);
+  const double affine_gain = 5.0 * std::exp(0.3) / (10.0 * std::exp(0.2));
+  for (const char* mode : {"auto", "times", "affine"}) {
+    SCOPED_TRACE(mode);
+    MapperOptions options = TestOptions();
+    options.exposure = mode;
+    Mapper mapper(options, MapperTestCamera());
+    mapper.Handle(first);
+    const splat::ColourAffine with_times = mapper.ExposureOf(0, timed);
+    const splat::ColourAffine without = mapper.ExposureOf(0, untimed);
+    if (std::string(mode) == "affine") {
+      EXPECT_NEAR(with_times.gain, affine_gain, 1e-6);
+      EXPECT_NEAR(with_times.offset, (10.0 - affine_gain * 4.0) / 255.0, 1e-7);
+    } else {
+      // The times explain the brightness: half the exposure, half the gain, no offset.
+      EXPECT_FLOAT_EQ(with_times.gain, 0.5f);
+      EXPECT_EQ(with_times.offset, 0.0f);
+    }
+    if (std::string(mode) == "times") {
+      EXPECT_TRUE(without.identity());  // nothing to go by
+    } else {
+      EXPECT_NEAR(without.gain, 1.0 * std::exp(0.3) / (10.0 * std::exp(0.2)), 1e-6);
+    }
+  }
+  MapperOptions bad = TestOptions();
+  bad.exposure = "sometimes";
+  EXPECT_THROW(bad.Validate(), InputError);
+}
+
+TEST(Mapper, SeedsOfADarkerKeyframeGetTheReferenceColours) {
+  // Two keyframes of one segment far apart (nothing the first seeds covers the second's
+  // view); the second at half the exposure time.
+  const odometry::FrameBrightness reference = Brightness(10.0, 0.0, 0.0);
+  const odometry::FrameBrightness darker = Brightness(5.0, 0.0, 0.0);
+  odometry::KeyframeEvent first = Keyframe(1, 0, Pose(0.0));
+  first.brightness = reference;
+  odometry::KeyframeEvent second = Keyframe(2, 0, Pose(50.0));
+  second.brightness = darker;
+  for (odometry::KeyframePoint& p : second.points) {
+    for (float& c : p.rgb) c *= 0.5f;  // what the darker image shows
+  }
+  const std::vector<odometry::KeyframePoint> bright = Keyframe(2, 0, Pose(50.0)).points;
+  for (const bool compensate : {true, false}) {
+    MapperOptions options = TestOptions();
+    options.exposure = compensate ? "auto" : "off";
+    Mapper mapper(options, MapperTestCamera());
+    mapper.Handle(first);
+    const int before = mapper.Map(0).size();
+    mapper.Handle(second);
+    const splat::Gaussians& map = mapper.Map(0);
+    ASSERT_EQ(map.size() - before, static_cast<int>(bright.size()));
+    double worst = 0.0;
+    for (int i = 0; i < static_cast<int>(bright.size()); ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const float colour =
+            0.5f + splat::kShC0 * map.color[3 * static_cast<std::size_t>(before + i) + c];
+        const float expected = bright[static_cast<std::size_t>(i)].rgb[static_cast<std::size_t>(c)];
+        worst = std::max(worst, static_cast<double>(std::abs(colour - expected)));
+      }
+    }
+    if (compensate) {
+      EXPECT_LT(worst, 1e-5) << "seeded at the reference exposure's colours";
+    } else {
+      EXPECT_GT(worst, 0.2) << "seeded at the darker image's colours";
+    }
+  }
+}
+
 TEST(Mapper, NothingToTrainWithoutKeyframesAndGaussians) {
   Mapper mapper(TestOptions(), MapperTestCamera());
   EXPECT_FALSE(mapper.TrainStep());
@@ -85,7 +186,7 @@ TEST(Mapper, NothingToTrainWithoutKeyframesAndGaussians) {
   EXPECT_EQ(mapper.num_keyframes(), 1);
   EXPECT_FALSE(mapper.TrainStep());  // a keyframe but no Gaussian yet
   odometry::WindowUpdateEvent update;
-  update.keyframes.push_back({1, Pose(0.0), ImagePoints(*NoiseImage(1))});
+  update.keyframes.push_back({1, Pose(0.0), ImagePoints(*NoiseImage(1)), {}});
   mapper.Handle(update);
   EXPECT_GT(mapper.num_gaussians(), 0);
   EXPECT_TRUE(mapper.TrainStep());
@@ -101,7 +202,7 @@ TEST(Mapper, ReceivedSeedingPassesCoalescePerKeyframe) {
   const std::vector<odometry::KeyframePoint> some(all.begin(), all.begin() + all.size() / 3);
   auto update = [](const std::vector<odometry::KeyframePoint>& points) {
     odometry::WindowUpdateEvent event;
-    event.keyframes.push_back({1, Pose(0.0), points});
+    event.keyframes.push_back({1, Pose(0.0), points, {}});
     return event;
   };
 
@@ -176,8 +277,8 @@ TEST(Mapper, PoseUpdatesMoveTheTrainingViewsNotTheGaussians) {
   EXPECT_TRUE(mapper.last_step().world_from_cam.matrix().isApprox(Pose(0.0).matrix(), 0.0));
 
   odometry::WindowUpdateEvent update;
-  update.keyframes.push_back({1, Pose(0.05, 0.02), {}});
-  update.keyframes.push_back({99, Pose(1.0), {}});  // never announced: ignored
+  update.keyframes.push_back({1, Pose(0.05, 0.02), {}, {}});
+  update.keyframes.push_back({99, Pose(1.0), {}, {}});  // never announced: ignored
   mapper.Handle(update);
   EXPECT_TRUE(
       mapper.KeyframeInfo(0, 1)->world_from_cam.matrix().isApprox(Pose(0.05, 0.02).matrix(), 0.0));
@@ -238,7 +339,7 @@ TEST(Mapper, SegmentsKeepSeparateMapsAndTheLargestIsTheOutput) {
   // Updates name their segment: keyframe 3 is unknown in segment 0.
   odometry::WindowUpdateEvent wrong;
   wrong.segment = 0;
-  wrong.keyframes.push_back({3, Pose(2.0), {}});
+  wrong.keyframes.push_back({3, Pose(2.0), {}, {}});
   mapper.Handle(wrong);
   EXPECT_TRUE(mapper.KeyframeInfo(1, 3)->world_from_cam.matrix().isApprox(Pose(0.0).matrix(), 0.0));
   EXPECT_EQ(mapper.stats().unknown_keyframe_events, 1);
@@ -247,7 +348,7 @@ TEST(Mapper, SegmentsKeepSeparateMapsAndTheLargestIsTheOutput) {
   // its map is empty.
   const int closed_size = mapper.Map(0).size();
   odometry::WindowUpdateEvent late;
-  late.keyframes.push_back({2, Pose(5.0, 1.5), ImagePoints(*NoiseImage(2))});
+  late.keyframes.push_back({2, Pose(5.0, 1.5), ImagePoints(*NoiseImage(2)), {}});
   mapper.Handle(late);
   EXPECT_EQ(mapper.Map(0).size(), closed_size);
   EXPECT_TRUE(

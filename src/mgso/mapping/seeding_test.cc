@@ -166,7 +166,7 @@ TEST(Seeding, SeedingTheSameKeyframeAgainSeedsNothing) {
   ASSERT_GT(seeded, 0);
 
   odometry::WindowUpdateEvent update;
-  update.keyframes.push_back({1, TestPose(), points});
+  update.keyframes.push_back({1, TestPose(), points, {}});
   mapper.Handle(update);
   EXPECT_EQ(mapper.Map(0).size(), seeded);
   odometry::KeyframeFinalEvent final_event;
@@ -219,7 +219,7 @@ TEST(Seeding, UpdatePassesWaitForEnoughNewPointsAndTheFinalPassTakesTheRest) {
   mapper.Handle(Keyframe(1, TestPose(), first_n(10)));
   EXPECT_EQ(mapper.Map(0).size(), 0);
   odometry::WindowUpdateEvent update;
-  update.keyframes.push_back({1, TestPose(), first_n(40)});
+  update.keyframes.push_back({1, TestPose(), first_n(40), {}});
   mapper.Handle(update);
   EXPECT_EQ(mapper.Map(0).size(), 0);
   EXPECT_EQ(mapper.stats().seeding_skipped, 2);

@@ -257,8 +257,8 @@ std::vector<TrajectoryEntry> Odometry::Trajectory() const {
     if (!r.tracked) continue;
     const auto own = keyframe_of_frame.find({r.segment, r.frame_id});
     if (own != keyframe_of_frame.end()) {
-      out.push_back(
-          {r.frame_id, r.timestamp, r.segment, true, keyframes[own->second].world_from_cam});
+      out.push_back({r.frame_id, r.timestamp, r.segment, true,
+                     keyframes[own->second].world_from_cam, keyframes[own->second].brightness});
       continue;
     }
     int reference = r.reference_keyframe;
@@ -269,8 +269,12 @@ std::vector<TrajectoryEntry> Odometry::Trajectory() const {
       reference = segment->second[index];
     }
     if (reference >= static_cast<int>(keyframes.size())) continue;
-    out.push_back({r.frame_id, r.timestamp, r.segment, false,
-                   keyframes[reference].world_from_cam * r.ref_from_frame});
+    out.push_back({r.frame_id,
+                   r.timestamp,
+                   r.segment,
+                   false,
+                   keyframes[reference].world_from_cam * r.ref_from_frame,
+                   {true, r.timed, r.exposure, r.brightness.a, r.brightness.b}});
   }
   return out;
 }
@@ -278,7 +282,7 @@ std::vector<TrajectoryEntry> Odometry::Trajectory() const {
 std::vector<TrajectoryEntry> Odometry::KeyframeTrajectory() const {
   std::vector<TrajectoryEntry> out;
   for (const WindowBackEnd::KeyframeRecord& k : back_end_->keyframes()) {
-    out.push_back({k.frame_id, k.timestamp, k.segment, true, k.world_from_cam});
+    out.push_back({k.frame_id, k.timestamp, k.segment, true, k.world_from_cam, k.brightness});
   }
   return out;
 }

@@ -35,6 +35,8 @@ struct TrajectoryEntry {
   int segment = 0;
   bool is_keyframe = false;
   SE3d world_from_cam;
+  // A keyframe's from the window (final), a frame's from its tracking; see FrameBrightness.
+  FrameBrightness brightness;
 };
 
 struct OdometryStats {

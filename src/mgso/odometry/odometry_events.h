@@ -8,6 +8,7 @@
 // initialization). A tracking loss starts a new segment with its own world and scale.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <variant>
@@ -44,6 +45,18 @@ const char* KeyframePointSourceName(KeyframePoint::Source source);
 // The colour of the pixel nearest to (u, v), clamped to the image, RGB in [0, 1].
 std::array<float, 3> PointColour(const ImageRgb8& rgb, float u, float v);
 
+// A frame's brightness in DSO's model I = t·e^a·B + b (affine_brightness.h): exposure time t
+// (1 when unknown: `timed` false), affine (a, b) with b in 8-bit intensity levels. `known`
+// is false where the odometry has not estimated it (frames before initialization, lost).
+struct FrameBrightness {
+  bool known = false;
+  bool timed = false;
+  double exposure = 1.0;
+  double a = 0.0;
+  double b = 0.0;
+  double Gain() const { return exposure * std::exp(a); }  // t·e^a
+};
+
 // Every input frame, when it has been tracked (or found lost).
 struct FramePoseEvent {
   int frame_id = 0;
@@ -53,6 +66,7 @@ struct FramePoseEvent {
   bool is_keyframe = false;
   SE3d world_from_cam;  // at tracking time; refined later through keyframe updates
   double tracking_rmse = 0.0;
+  FrameBrightness brightness;  // at tracking time
 };
 
 // A new keyframe, after its first window optimization.
@@ -64,6 +78,7 @@ struct KeyframeEvent {
   SE3d world_from_cam;
   std::shared_ptr<const ImageRgb8> rgb;  // undistorted colour image
   std::vector<KeyframePoint> points;     // the points it hosts
+  FrameBrightness brightness;
 };
 
 // After each window optimization: the current poses of the window's keyframes and their
@@ -74,6 +89,7 @@ struct WindowUpdateEvent {
     int keyframe_id = 0;
     SE3d world_from_cam;
     std::vector<KeyframePoint> points;
+    FrameBrightness brightness;
   };
   std::vector<Entry> keyframes;
 };
@@ -85,6 +101,7 @@ struct KeyframeFinalEvent {
   SE3d world_from_cam;
   std::vector<KeyframePoint> points;
   int frame_id = -1;  // the input frame it was made from
+  FrameBrightness brightness;
 };
 
 // Tracking was lost (or initialization failed) and a new segment begins.

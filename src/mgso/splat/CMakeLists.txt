@@ -16,7 +16,7 @@ mgso_add_test(NAME splat
        rasterizer_test.cc
        image_loss_test.cc
        adam_test.cc densification_test.cc splat_ply_test.cc
-       renderer_test.cc initialization_test.cc
+       renderer_test.cc initialization_test.cc trainer_test.cc
   DEPS mgso::splat)
 # Adam's update loop vectorizes with the exact square root only without errno (adam.cc).
 set_source_files_properties(adam.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)

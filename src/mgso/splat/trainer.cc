@@ -40,7 +40,8 @@ Trainer::Trainer(TrainerOptions options, Gaussians initial, float scene_extent)
   adam_.EnsureMoments(gaussians_);
 }
 
-TrainStepStats Trainer::Step(const View& view, const float* target, const float* mask) {
+TrainStepStats Trainer::Step(const View& view, const float* target, const float* mask,
+                             ColourAffine exposure) {
   const int width = view.camera.width;
   const int height = view.camera.height;
   Stopwatch watch;
@@ -49,8 +50,17 @@ TrainStepStats Trainer::Step(const View& view, const float* target, const float*
 
   pixel_gradients_.color.resize(static_cast<std::size_t>(width) * height * 3);
   TrainStepStats stats;
-  stats.loss = loss_.Evaluate(output.color.data(), target, width, height, 3,
-                              pixel_gradients_.color.data(), mask);
+  const float* predicted = output.color.data();
+  if (!exposure.identity()) {
+    exposed_.resize(output.color.size());
+    for (std::size_t k = 0; k < exposed_.size(); ++k) exposed_[k] = exposure.Apply(predicted[k]);
+    predicted = exposed_.data();
+  }
+  stats.loss =
+      loss_.Evaluate(predicted, target, width, height, 3, pixel_gradients_.color.data(), mask);
+  if (!exposure.identity()) {
+    for (float& g : pixel_gradients_.color) g *= exposure.gain;  // ∂(gain·c + offset)/∂c
+  }
   timing_.Add("loss", watch.LapMs());
 
   if (gradients_.size() != gaussians_.size() || gradients_.sh_degree != gaussians_.sh_degree) {

@@ -50,8 +50,11 @@ class Trainer {
   Trainer(TrainerOptions options, Gaussians initial, float scene_extent);
 
   // One iteration on `target` (row-major RGB in [0, 1], the view's camera size), with an
-  // optional per-pixel weight mask in [0, 1].
-  TrainStepStats Step(const View& view, const float* target, const float* mask = nullptr);
+  // optional per-pixel weight mask in [0, 1]. The loss compares `exposure` applied to the
+  // render with the target, so a target taken at another exposure trains the map's
+  // reference colours.
+  TrainStepStats Step(const View& view, const float* target, const float* mask = nullptr,
+                      ColourAffine exposure = {});
 
   // New Gaussians (e.g. from a new keyframe) with zero optimizer state.
   void AddGaussians(const Gaussians& more);
@@ -68,6 +71,7 @@ class Trainer {
   TrainerOptions options_;
   Gaussians gaussians_;
   Gaussians gradients_;
+  std::vector<float> exposed_;  // [H·W·3] the render with the view's exposure applied
   float scene_extent_;
   Renderer renderer_;
   ImageLoss loss_;

@@ -159,6 +159,11 @@ SlamRunResult RunSlam(io::Dataset& dataset, const SlamConfig& config, const Slam
   result.cpu.back_end_s = result.back_end.cpu_s;
   result.map_segment = parts.mapper.output_segment();
   result.map = parts.mapper.FinalMap();
+  for (const odometry::TrajectoryEntry& e : result.trajectory) {
+    if (e.segment != result.map_segment || !e.brightness.known) continue;
+    result.map_exposures.push_back(
+        {e.timestamp, parts.mapper.ExposureOf(result.map_segment, e.brightness)});
+  }
   result.mapper_stats = parts.mapper.stats();
   result.mapper_timing = parts.mapper.timing();
   result.mapper_timing.Merge(parts.mapper.TrainerTiming());

@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "mgso/eval/render_evaluation.h"
 #include "mgso/io/dataset.h"
 #include "mgso/io/point_cloud_ply.h"
 #include "mgso/mapping/mapper.h"
@@ -170,6 +171,9 @@ struct SlamRunResult {
   std::vector<io::CloudPoint> points;  // every keyframe's final points, world
   splat::Gaussians map;                // the output segment's map
   int map_segment = -1;
+  // Every tracked frame of the map's segment with a known brightness: its exposure relative
+  // to the map's colours (identity with mapping.exposure off).
+  std::vector<eval::FrameExposure> map_exposures;
   odometry::OdometryStats odometry_stats;
   mapping::MapperStats mapper_stats;
   TimingStats odometry_timing;

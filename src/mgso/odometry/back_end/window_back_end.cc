@@ -20,6 +20,12 @@ int ScaledDensity(int density, double scale) {
   return std::max(100, static_cast<int>(std::lround(density * scale)));
 }
 
+// What the mapper needs of a keyframe's photometric state (its exposure and current a, b).
+FrameBrightness BrightnessOf(const Keyframe& keyframe) {
+  const AffineBrightness ab = keyframe.brightness();
+  return {true, keyframe.frame->has_exposure, keyframe.exposure(), ab.a, ab.b};
+}
+
 }  // namespace
 
 WindowBackEnd::WindowBackEnd(const OdometryOptions& options, PhotometricMode mode,
@@ -123,7 +129,7 @@ void WindowBackEnd::StartSegment(const BackEndInput& input, BackEndOutput* out) 
     point.depth_prior = options_.window.depth_prior;
     kf.points.push_back(std::move(point));
   }
-  keyframes_.push_back({kf.id, first->id, first->timestamp, segment_, SE3d()});
+  keyframes_.push_back({kf.id, first->id, first->timestamp, segment_, SE3d(), BrightnessOf(kf)});
   segment_first_keyframe_ = kf.id;
   ++segment_keyframes_;
   window_.push_back(std::move(slot));
@@ -162,7 +168,8 @@ bool WindowBackEnd::MakeKeyframe(const BackEndInput& input, const SE3d& cam_from
   kf.energy_threshold = window_.back()->keyframe->energy_threshold;
   window_.push_back(std::move(slot));
   prior_.AddFrame();
-  keyframes_.push_back({kf.id, frame->id, frame->timestamp, segment_, cam_from_world.Inverse()});
+  keyframes_.push_back(
+      {kf.id, frame->id, frame->timestamp, segment_, cam_from_world.Inverse(), BrightnessOf(kf)});
   ++segment_keyframes_;
 
   AddResidualsToNewestKeyframe();
@@ -198,6 +205,7 @@ bool WindowBackEnd::MakeKeyframe(const BackEndInput& input, const SE3d& cam_from
   }
   for (const auto& s : window_) {
     keyframes_[s->keyframe->id].world_from_cam = s->keyframe->world_from_cam();
+    keyframes_[s->keyframe->id].brightness = BrightnessOf(*s->keyframe);
   }
   EmitKeyframe(*window_.back(), &out->events);
   EmitWindowUpdate(&out->events);
@@ -581,9 +589,10 @@ void WindowBackEnd::MarginalizeFlaggedKeyframes(std::vector<OdometryEvent>* even
 void WindowBackEnd::EmitFinal(int slot, std::vector<OdometryEvent>* events) {
   const Keyframe& kf = *window_[slot]->keyframe;
   keyframes_[kf.id].world_from_cam = kf.world_from_cam();
+  keyframes_[kf.id].brightness = BrightnessOf(kf);
   points_.Submit(PointFinalCommand{WindowViews(), slot,
                                    KeyframeFinalEvent{kf.id, segment_, kf.world_from_cam(),
-                                                      PointsOf(kf), kf.frame_id}},
+                                                      PointsOf(kf), kf.frame_id, BrightnessOf(kf)}},
                  events);
 }
 
@@ -618,6 +627,7 @@ void WindowBackEnd::EmitKeyframe(const Slot& slot, std::vector<OdometryEvent>* e
   event.world_from_cam = kf.world_from_cam();
   event.rgb = std::shared_ptr<const ImageRgb8>(kf.frame, &kf.frame->rgb);
   event.points = PointsOf(kf);
+  event.brightness = BrightnessOf(kf);
   points_.Submit(PointEventCommand{std::move(event), {ViewOf(kf)}, !budget_.densify}, events);
 }
 
@@ -626,7 +636,7 @@ void WindowBackEnd::EmitWindowUpdate(std::vector<OdometryEvent>* events) {
   event.segment = segment_;
   for (const auto& slot : window_) {
     const Keyframe& kf = *slot->keyframe;
-    event.keyframes.push_back({kf.id, kf.world_from_cam(), PointsOf(kf)});
+    event.keyframes.push_back({kf.id, kf.world_from_cam(), PointsOf(kf), BrightnessOf(kf)});
   }
   points_.Submit(PointEventCommand{std::move(event), WindowViews(), !budget_.densify}, events);
 }

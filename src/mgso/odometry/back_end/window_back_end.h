@@ -127,6 +127,7 @@ class WindowBackEnd {
     double timestamp = 0.0;
     int segment = 0;
     SE3d world_from_cam;
+    FrameBrightness brightness;  // kept current as the pose
   };
   const std::vector<KeyframeRecord>& keyframes() const { return keyframes_; }
   int active_points() const;

@@ -39,11 +39,13 @@ void FrameTracker::RestartSegment() {
 TrackStep FrameTracker::Initialize(const std::shared_ptr<const PreparedFrame>& frame) {
   ScopedTimer timer(timing_, "initialize");
   TrackStep step;
-  step.pose = FramePoseEvent{frame->id, frame->timestamp, segment_, false, false, {}, 0.0};
+  step.pose = FramePoseEvent{frame->id, frame->timestamp, segment_, false, false, {}, 0.0, {}};
   FrameRecord record;
   record.frame_id = frame->id;
   record.timestamp = frame->timestamp;
   record.segment = segment_;
+  record.exposure = frame->exposure;
+  record.timed = frame->has_exposure;
   if (initializer_first_ == nullptr) {
     StartInitializer(frame);
     frames_.push_back(record);
@@ -235,12 +237,19 @@ TrackStep FrameTracker::TrackAgainstReference(const std::shared_ptr<const Prepar
   record.reference_keyframe = reference_keyframe_;
   record.ref_from_frame = frame_from_ref.Inverse();
   record.brightness = result.best.brightness;
+  record.exposure = frame->exposure;
+  record.timed = frame->has_exposure;
   frames_.push_back(record);
 
-  step.pose = FramePoseEvent{frame->id,          frame->timestamp,
-                             segment_,           true,
-                             is_keyframe,        world_from_ref * record.ref_from_frame,
-                             result.best.rmse[0]};
+  step.pose = FramePoseEvent{frame->id,
+                             frame->timestamp,
+                             segment_,
+                             true,
+                             is_keyframe,
+                             world_from_ref * record.ref_from_frame,
+                             result.best.rmse[0],
+                             {true, frame->has_exposure, frame->exposure, result.best.brightness.a,
+                              result.best.brightness.b}};
   BackEndInput input;
   input.frame = frame;
   input.segment = segment_;

@@ -34,6 +34,8 @@ struct FrameRecord {
   int reference_keyframe = -1;
   SE3d ref_from_frame;
   AffineBrightness brightness;
+  double exposure = 1.0;  // the frame's exposure time (1 when unknown)
+  bool timed = false;     // exposure is known
 };
 
 class FrameTracker {
