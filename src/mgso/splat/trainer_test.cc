@@ -50,7 +50,7 @@ std::vector<float> RenderColour(const Gaussians& g, const View& view) {
 // Mean |a − b| over the pixels' channels.
 double MeanAbsDifference(const std::vector<float>& a, const std::vector<float>& b) {
   double sum = 0.0;
-  for (std::size_t k = 0; k < a.size(); ++k) sum += std::abs(a[k] - b[k]);
+  for (std::size_t k = 0; k < a.size(); ++k) sum += static_cast<double>(std::abs(a[k] - b[k]));
   return sum / static_cast<double>(a.size());
 }
 
