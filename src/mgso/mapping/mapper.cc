@@ -79,8 +79,10 @@ splat::RenderOptions ColourAndAlphaOnly(splat::RenderOptions options) {
 // The seeding test only asks whether a pixel's alpha reaches the threshold, so its render
 // stops compositing a pixel once it has (a fraction of the Gaussians on a mapped surface):
 // T < 1 − threshold, nudged down so that the alpha it leaves is above the threshold in float.
-splat::RenderOptions SeedingTestOnly(splat::RenderOptions options, double alpha_threshold) {
+splat::RenderOptions SeedingTestOnly(splat::RenderOptions options, double alpha_threshold,
+                                     double foreground_ratio) {
   options = ColourAndAlphaOnly(options);
+  options.raster.render_depth = foreground_ratio > 0.0;  // the foreground test's depth
   if (alpha_threshold < 1.0) {
     options.raster.saturation_transmittance =
         static_cast<float>((1.0 - alpha_threshold) * (1.0 - 1e-6));
@@ -113,7 +115,8 @@ Mapper::Mapper(MapperOptions options, PinholeCamera camera)
       camera_(ValidatedCamera(camera, options_)),
       seeder_(options_.seeding, camera_),
       renderer_(ColourAndAlphaOnly(options_.trainer.render)),
-      seed_renderer_(SeedingTestOnly(options_.trainer.render, options_.seeding.alpha_threshold)) {
+      seed_renderer_(SeedingTestOnly(options_.trainer.render, options_.seeding.alpha_threshold,
+                                     options_.seeding.foreground_ratio)) {
   stats_.iterations_per_level.assign(
       static_cast<std::size_t>(options_.pyramid.num_sub_levels()) + 1, 0);
   empty_map_.sh_degree = options_.seeding.gaussians.sh_degree;
@@ -292,7 +295,7 @@ splat::ColourAffine Mapper::ExposureOf(const Segment& segment,
   if (options_.exposure == "off" || !brightness.known || !segment.reference) return {};
   const odometry::FrameBrightness& r = *segment.reference;
   const bool timed = brightness.timed && r.timed;
-  if (options_.exposure == "times" || (options_.exposure == "auto" && timed)) {
+  if (options_.exposure == "times" || options_.exposure == "auto") {
     // The exposure times explain the brightness; the odometry's a and b, free without a
     // photometric calibration, drift (gains of 0.85-1.0 with offsets of up to 20 levels on
     // a constant-exposure sequence) and would only add that drift.
@@ -338,6 +341,7 @@ void Mapper::SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
   ++stats_.seeding_passes;
   stats_.points_considered += pass_stats.candidates;
   stats_.points_covered += pass_stats.covered;
+  stats_.points_foreground += pass_stats.foreground;
   stats_.gaussians_seeded += pass_stats.seeded;
   stats_.seeding_ms += pass_stats.total_ms;
   timing_.Add("seed", pass_stats.total_ms);

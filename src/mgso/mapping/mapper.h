@@ -67,6 +67,7 @@ struct MapperStats {
   int seeding_coalesced = 0;        // passes asked of a keyframe whose pass was still pending
   long long points_considered = 0;  // candidates tested
   long long points_covered = 0;     // … rejected, the map already covers them
+  long long points_foreground = 0;  // … seeded although covered: in front of the map
   long long gaussians_seeded = 0;
   double seeding_ms = 0.0;  // total of the passes that ran
   int densify_steps = 0;

@@ -20,6 +20,8 @@ void ValidateSeeding(const SeedingOptions& seeding) {
           "mapping.seeding.alpha_threshold", "must be in (0, 1]");
   Require(seeding.render_level >= 0 && seeding.render_level <= kMaxSubLevels,
           "mapping.seeding.render_level", "must be in [0, 4]");
+  Require(seeding.foreground_ratio >= 0.0 && seeding.foreground_ratio < 1.0,
+          "mapping.seeding.foreground_ratio", "must be in [0, 1)");
   Require(seeding.min_new_points >= 1, "mapping.seeding.min_new_points", "must be at least 1");
   Require(FiniteNonNegative(seeding.min_idepth_hessian), "mapping.seeding.min_idepth_hessian",
           "must be finite and non-negative");

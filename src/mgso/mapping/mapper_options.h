@@ -30,6 +30,12 @@ struct SeedingOptions {
   // The alpha is rendered at 1/2^render_level of the keyframe's resolution (cheap: 1/16
   // of the pixels at level 2).
   int render_level = 2;
+  // A point on a pixel whose alpha is reached is still seeded when it lies in front of the
+  // mapped surface there: its depth below foreground_ratio × the map's rendered depth
+  // (Σ α T z / α). A new object in front of mapped background then gets Gaussians, which
+  // the alpha test alone would refuse it. 0: the alpha test only. At 0.8 the static room
+  // seeded 14 % more Gaussians for 0.35 dB less; at 0.5 it is neutral (docs/mapping.md).
+  double foreground_ratio = 0.5;
   // A window update runs a keyframe's seeding pass only once it holds at least this many
   // points never considered before (DSO activates points into a window keyframe a few at a
   // time). The final pass (marginalization) always runs.
@@ -57,6 +63,7 @@ struct SeedingOptions {
   void VisitFields(V&& v) {
     v("alpha_threshold", alpha_threshold);
     v("render_level", render_level);
+    v("foreground_ratio", foreground_ratio);
     v("min_new_points", min_new_points);
     v("min_idepth_hessian", min_idepth_hessian);
     v("max_pixel_scale", max_pixel_scale);
@@ -128,7 +135,9 @@ struct MapperOptions {
   //  - "times": the ratio of the frames' exposure times (DSO's times.txt), no offset;
   //  - "affine": the odometry's photometric state, gain t·e^a relative to the reference's
   //    and offset from b (DSO's brightness model, for cameras that record no exposure);
-  //  - "auto" (default): "times" where both frames have exposure times, else "affine";
+  //  - "auto" (default): "times" where both frames have exposure times, else "off" (the
+  //    odometry's free a and b drift on a constant exposure and cost up to 1.3 dB there:
+  //    choose "affine" for a camera with auto exposure that records no exposure times);
   //  - "off": every image taken as it is.
   // Measured in docs/mapping.md ("Exposure").
   std::string exposure = "auto";

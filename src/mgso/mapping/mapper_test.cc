@@ -81,8 +81,10 @@ odometry::FrameBrightness Brightness(double exposure, double a, double b, bool t
   return {true, timed, exposure, a, b};
 }
 
-TEST(Mapper, ExposureRelatesEveryKeyframeToTheFirstOnesColours) {
-  Mapper mapper(TestOptions(), MapperTestCamera());
+TEST(Mapper, AffineExposureRelatesEveryKeyframeToTheFirstOnesColours) {
+  MapperOptions options = TestOptions();
+  options.exposure = "affine";
+  Mapper mapper(options, MapperTestCamera());
   EXPECT_TRUE(mapper.ExposureOf(0, Brightness(5.0, 0.0, 0.0)).identity());  // no segment yet
   odometry::KeyframeEvent first = Keyframe(1, 0, Pose(0.0));
   first.brightness = Brightness(10.0, 0.2, 4.0);
@@ -125,10 +127,10 @@ TEST(Mapper, RecordedExposureTimesAloneSetTheGainWhereBothFramesHaveThem) {
       EXPECT_FLOAT_EQ(with_times.gain, 0.5f);
       EXPECT_EQ(with_times.offset, 0.0f);
     }
-    if (std::string(mode) == "times") {
-      EXPECT_TRUE(without.identity());  // nothing to go by
-    } else {
+    if (std::string(mode) == "affine") {
       EXPECT_NEAR(without.gain, 1.0 * std::exp(0.3) / (10.0 * std::exp(0.2)), 1e-6);
+    } else {
+      EXPECT_TRUE(without.identity());  // no times to go by (auto leaves a, b alone)
     }
   }
   MapperOptions bad = TestOptions();
@@ -139,8 +141,8 @@ TEST(Mapper, RecordedExposureTimesAloneSetTheGainWhereBothFramesHaveThem) {
 TEST(Mapper, SeedsOfADarkerKeyframeGetTheReferenceColours) {
   // Two keyframes of one segment far apart (nothing the first seeds covers the second's
   // view); the second at half the exposure time.
-  const odometry::FrameBrightness reference = Brightness(10.0, 0.0, 0.0);
-  const odometry::FrameBrightness darker = Brightness(5.0, 0.0, 0.0);
+  const odometry::FrameBrightness reference = Brightness(10.0, 0.0, 0.0, /*timed=*/true);
+  const odometry::FrameBrightness darker = Brightness(5.0, 0.0, 0.0, /*timed=*/true);
   odometry::KeyframeEvent first = Keyframe(1, 0, Pose(0.0));
   first.brightness = reference;
   odometry::KeyframeEvent second = Keyframe(2, 0, Pose(50.0));

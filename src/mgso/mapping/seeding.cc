@@ -27,13 +27,18 @@ int HostPixelIndex(const PinholeCamera& camera, float u, float v) {
   return NearestIndex(v, camera.height) * camera.width + NearestIndex(u, camera.width);
 }
 
-float AlphaAtPoint(const splat::RenderOutput& render, int level, float u, float v) {
+// The render's pixel nearest the level-0 host pixel (u, v).
+std::size_t RenderPixel(const splat::RenderOutput& render, int level, float u, float v) {
   // Level-l pixel x has its centre at level-0 coordinate (x + 0.5)·2^l − 0.5 (pyramid.h).
   const float scale = std::ldexp(1.0f, -level);
   const int x = NearestIndex((u + 0.5f) * scale - 0.5f, render.width);
   const int y = NearestIndex((v + 0.5f) * scale - 0.5f, render.height);
-  return render.alpha[static_cast<std::size_t>(y) * static_cast<std::size_t>(render.width) +
-                      static_cast<std::size_t>(x)];
+  return static_cast<std::size_t>(y) * static_cast<std::size_t>(render.width) +
+         static_cast<std::size_t>(x);
+}
+
+float AlphaAtPoint(const splat::RenderOutput& render, int level, float u, float v) {
+  return render.alpha[RenderPixel(render, level, u, v)];
 }
 
 Seeder::Seeder(const SeedingOptions& options, const PinholeCamera& camera)
@@ -109,8 +114,20 @@ std::vector<int> Seeder::SelectUncovered(const Candidates& c,
     const odometry::KeyframePoint& p = points[static_cast<std::size_t>(c.valid[k])];
     const int pixel = HostPixelIndex(camera_, p.u, p.v);
     if (mask->seeded(pixel)) continue;  // two points on one pixel: the first one counts
-    const float a = alpha == nullptr ? 0.0f : AlphaAtPoint(*alpha, options_.render_level, p.u, p.v);
-    if (static_cast<double>(a) < options_.alpha_threshold) {
+    bool uncovered = alpha == nullptr;
+    if (!uncovered) {
+      const std::size_t at = RenderPixel(*alpha, options_.render_level, p.u, p.v);
+      const double a = alpha->alpha[at];
+      uncovered = a < options_.alpha_threshold;
+      // Covered, but in front of the surface the map shows there: a new object.
+      if (!uncovered && !alpha->depth.empty() &&
+          1.0 / static_cast<double>(p.idepth) <
+              options_.foreground_ratio * static_cast<double>(alpha->depth[at]) / a) {
+        uncovered = true;
+        ++stats->foreground;
+      }
+    }
+    if (uncovered) {
       seeded.push_back(k);
       mask->MarkSeeded(pixel);
     } else {

@@ -63,7 +63,8 @@ struct SeedPassStats {
   int valid = 0;       // valid points of the keyframe
   int candidates = 0;  // valid points the pass could seed
   int seeded = 0;      // Gaussians created
-  int covered = 0;     // candidates rejected: alpha ≥ threshold
+  int covered = 0;     // candidates rejected: alpha ≥ threshold, not in front
+  int foreground = 0;  // of the seeded: alpha ≥ threshold, but in front of the map
   double render_ms = 0.0;
   double total_ms = 0.0;
 };

@@ -207,6 +207,40 @@ TEST(Seeding, AnotherKeyframeSeedsOnlyWhereTheMapIsEmpty) {
   }
 }
 
+// Points of the plane's view pulled to `depth` (a new object in front of it, or the
+// plane's own surface seen again).
+std::vector<odometry::KeyframePoint> AtDepth(std::vector<odometry::KeyframePoint> points,
+                                             double depth) {
+  for (odometry::KeyframePoint& p : points) p.idepth = static_cast<float>(1.0 / depth);
+  return points;
+}
+
+TEST(Seeding, PointsInFrontOfTheMappedSurfaceAreSeededThoughItIsCovered) {
+  const std::vector<odometry::KeyframePoint> between = PlanePoints(4, 3.0f, 4);
+  for (const double ratio : {0.5, 0.0}) {
+    SCOPED_TRACE(ratio);
+    MapperOptions options = SeedEverything();
+    options.seeding.foreground_ratio = ratio;
+    Mapper mapper(options, TestCamera());
+    mapper.Handle(Keyframe(1, TestPose(), PlanePoints(4, 1.0f, 3)));
+    const int first = mapper.Map(0).size();
+    // Nearer than the mapped plane but not by half (depth noise, a relief): covered.
+    mapper.Handle(Keyframe(2, TestPose(), AtDepth(between, 0.6 * kPlaneDepth)));
+    const int same = mapper.Map(0).size() - first;
+    EXPECT_LE(same, static_cast<int>(between.size()) / 20);
+    // 0.4 of the depth: an object in front of the plane, which the alpha test alone refuses.
+    mapper.Handle(Keyframe(3, TestPose(), AtDepth(between, 0.4 * kPlaneDepth)));
+    const int front = mapper.Map(0).size() - first - same;
+    if (ratio > 0.0) {
+      EXPECT_GT(front, static_cast<int>(between.size()) * 9 / 10);
+      EXPECT_EQ(mapper.stats().points_foreground, front);
+    } else {
+      EXPECT_LE(front, static_cast<int>(between.size()) / 20);
+      EXPECT_EQ(mapper.stats().points_foreground, 0);
+    }
+  }
+}
+
 TEST(Seeding, UpdatePassesWaitForEnoughNewPointsAndTheFinalPassTakesTheRest) {
   MapperOptions options;
   options.seeding.min_new_points = 50;
