@@ -1,5 +1,7 @@
 #include "mgso/mapping/keyframe_sampler.h"
 
+#include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <utility>
 
@@ -54,11 +56,40 @@ int TimesOfUseSampler::NextWithCredit() {
   return -1;
 }
 
+void TimesOfUseSampler::SetLoss(int keyframe_id, double loss) {
+  const auto it = index_.find(keyframe_id);
+  if (it != index_.end() && std::isfinite(loss) && loss >= 0.0) {
+    entries_[static_cast<std::size_t>(it->second)].loss = loss;
+  }
+}
+
+int TimesOfUseSampler::DrawByLoss() {
+  double largest = 0.0;
+  for (const Entry& e : entries_) largest = std::max(largest, e.loss);
+  // No positive loss anywhere yet: uniform.
+  const bool uniform = !(largest > 0.0);
+  const auto weight = [&](const Entry& e) {
+    return uniform ? 1.0 : (e.loss < 0.0 ? largest : e.loss);
+  };
+  double total = 0.0;
+  for (const Entry& e : entries_) total += weight(e);
+  double u = static_cast<double>(rng_.Next() >> 11) * 0x1.0p-53 * total;
+  for (std::size_t k = 0; k < entries_.size(); ++k) {
+    u -= weight(entries_[k]);
+    if (u < 0.0) return static_cast<int>(k);
+  }
+  return static_cast<int>(entries_.size()) - 1;  // rounding at the end of the sum
+}
+
 int TimesOfUseSampler::Next() {
   MGSO_CHECK(!empty(), "no keyframe to sample");
   if (order_stale_) Reshuffle();
   int entry = NextWithCredit();
-  if (entry < 0) {
+  if (entry < 0 && refill_ == Refill::kLoss) {
+    ++refills_;
+    entry = DrawByLoss();
+    ++entries_[static_cast<std::size_t>(entry)].remaining;  // taken back below
+  } else if (entry < 0) {
     // A round without credit: one more use for everyone, and the walk goes on.
     for (Entry& e : entries_) ++e.remaining;
     ++refills_;

@@ -95,6 +95,27 @@ TEST(TimesOfUseSampler, AddingAKnownIdAddsCredit) {
   EXPECT_THROW(sampler.AddUses(5, 1), InternalError);
 }
 
+TEST(TimesOfUseSampler, LossRefillDrawsInProportionToTheLoss) {
+  TimesOfUseSampler sampler(5, TimesOfUseSampler::Refill::kLoss);
+  for (int id : {1, 2, 3}) sampler.Add(id, 1);
+  // Credit first, as with the uniform refill.
+  EXPECT_EQ(Draw(sampler, 3), (std::map<int, int>{{1, 1}, {2, 1}, {3, 1}}));
+  EXPECT_EQ(sampler.refills(), 0);
+  sampler.SetLoss(1, 0.1);
+  sampler.SetLoss(2, 0.9);
+  sampler.SetLoss(3, 0.0);  // a perfect view is never drawn again
+  const std::map<int, int> counts = Draw(sampler, 10000);
+  EXPECT_EQ(counts.count(3), 0u);
+  EXPECT_NEAR(counts.at(2) / 10000.0, 0.9, 0.02);
+  EXPECT_EQ(sampler.refills(), 10000);
+  EXPECT_EQ(sampler.RemainingUses(1), 0);  // a draw by loss spends no credit
+  // A new keyframe's credit comes first again; without a loss it weighs as the largest.
+  sampler.Add(4, 1);
+  EXPECT_EQ(sampler.Next(), 4);
+  const std::map<int, int> with_new = Draw(sampler, 10000);
+  EXPECT_NEAR(with_new.at(4) / 10000.0, 0.9 / 1.9, 0.02);
+}
+
 TEST(TimesOfUseSampler, EmptySamplerIsAnInternalError) {
   TimesOfUseSampler sampler(0);
   EXPECT_TRUE(sampler.empty());

@@ -37,7 +37,8 @@ struct Mapper::TrainingKeyframe {
 };
 
 struct Mapper::Segment {
-  Segment(int segment_id, std::uint64_t seed, int sh_degree) : id(segment_id), sampler(seed) {
+  Segment(int segment_id, std::uint64_t seed, int sh_degree, TimesOfUseSampler::Refill refill)
+      : id(segment_id), sampler(seed, refill) {
     pending.sh_degree = sh_degree;
   }
   const splat::Gaussians& map() const { return trainer ? trainer->gaussians() : pending; }
@@ -259,8 +260,10 @@ void Mapper::HandleEvent(const odometry::KeyframeFinalEvent& event) {
 Mapper::Segment& Mapper::GetOrCreateSegment(int segment) {
   auto it = segments_.find(segment);
   if (it == segments_.end()) {
-    auto created = std::make_unique<Segment>(segment, SegmentSeed(options_.seed, segment, 1),
-                                             options_.seeding.gaussians.sh_degree);
+    auto created = std::make_unique<Segment>(
+        segment, SegmentSeed(options_.seed, segment, 1), options_.seeding.gaussians.sh_degree,
+        options_.sampling.refill == "loss" ? TimesOfUseSampler::Refill::kLoss
+                                           : TimesOfUseSampler::Refill::kUniform);
     it = segments_.emplace(segment, std::move(created)).first;
   }
   return *it->second;
@@ -443,6 +446,7 @@ bool Mapper::TrainStep(int segment_id) {
   // are never read again, and only the shared 8-bit image stays.
   if (keyframe.schedule.PeekLevel() == 0) std::vector<ImageRgbF>().swap(keyframe.sub_levels);
 
+  segment->sampler.SetLoss(keyframe_id, step.loss);
   ++iterations_;
   ++stats_.iterations_per_level[static_cast<std::size_t>(level)];
   stats_.last_loss = step.loss;

@@ -61,6 +61,8 @@ void MapperOptions::Validate() const {
   ValidatePyramid(pyramid);
   Require(sampling.new_keyframe_uses >= 0, "mapping.sampling.new_keyframe_uses",
           "must be non-negative");
+  Require(sampling.refill == "uniform" || sampling.refill == "loss", "mapping.sampling.refill",
+          "must be uniform or loss");
   Require(std::isfinite(extent.camera_factor) && extent.camera_factor >= 0.0,
           "mapping.extent.camera_factor", "must be finite and non-negative");
   Require(std::isfinite(extent.depth_factor) && extent.depth_factor >= 0.0,

@@ -5,6 +5,7 @@
 // keyframe sampling); where this mapper chooses for itself, docs/mapping.md says why.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "mgso/splat/initialization.h"
@@ -92,10 +93,14 @@ struct SamplingOptions {
   // new keyframes are trained more. Photo-SLAM: 2 (TUM monocular), 8 (Replica, with a GPU's
   // iteration rate); a CPU trains fewer iterations per keyframe, so 2.
   int new_keyframe_uses = 2;
+  // When no keyframe has credit left: "uniform" gives every keyframe one more use
+  // (Photo-SLAM), "loss" draws one with probability ∝ its last training loss.
+  std::string refill = "uniform";
 
   template <class V>
   void VisitFields(V&& v) {
     v("new_keyframe_uses", new_keyframe_uses);
+    v("refill", refill);
   }
 };
 
