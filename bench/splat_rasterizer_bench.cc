@@ -20,9 +20,7 @@
 namespace mgso::splat {
 namespace {
 
-double Uniform(SplitMix64& rng, double lo, double hi) {
-  return lo + (hi - lo) * static_cast<double>(rng.Next() >> 11) * 0x1.0p-53;
-}
+double Uniform(SplitMix64& rng, double lo, double hi) { return lo + (hi - lo) * rng.Uniform(); }
 
 ProjectedGaussians FrustumScene(int width, int height, int n) {
   SplitMix64 rng(2024);

@@ -26,24 +26,22 @@
 namespace mgso::splat {
 namespace {
 
-double Uniform(SplitMix64& rng) { return static_cast<double>(rng.Next() >> 11) * 0x1.0p-53; }
-
 // Random Gaussians in the view frustum 2–6 m ahead, world sizes 1–5 cm (a few to ~20 px at
 // 640×480), opacities 0.1–0.9, random colours and rotations: a scene like a room's map.
 Gaussians RandomScene(int n, std::uint64_t seed) {
   SplitMix64 rng(seed);
   Gaussians g = Gaussians::Zeros(n, 0);
   for (int i = 0; i < n; ++i) {
-    const double z = 2.0 + 4.0 * Uniform(rng);
-    g.position[3 * i + 0] = static_cast<float>((Uniform(rng) - 0.5) * 1.3 * z);
-    g.position[3 * i + 1] = static_cast<float>((Uniform(rng) - 0.5) * 1.0 * z);
+    const double z = 2.0 + 4.0 * rng.Uniform();
+    g.position[3 * i + 0] = static_cast<float>((rng.Uniform() - 0.5) * 1.3 * z);
+    g.position[3 * i + 1] = static_cast<float>((rng.Uniform() - 0.5) * 1.0 * z);
     g.position[3 * i + 2] = static_cast<float>(z);
     for (int d = 0; d < 3; ++d) {
-      g.log_scale[3 * i + d] = static_cast<float>(std::log(0.01 + 0.04 * Uniform(rng)));
-      g.color[3 * i + d] = static_cast<float>((Uniform(rng) - 0.5) / double{kShC0});
+      g.log_scale[3 * i + d] = static_cast<float>(std::log(0.01 + 0.04 * rng.Uniform()));
+      g.color[3 * i + d] = static_cast<float>((rng.Uniform() - 0.5) / double{kShC0});
     }
-    for (int d = 0; d < 4; ++d) g.rotation[4 * i + d] = static_cast<float>(Uniform(rng) - 0.5);
-    const double o = 0.1 + 0.8 * Uniform(rng);
+    for (int d = 0; d < 4; ++d) g.rotation[4 * i + d] = static_cast<float>(rng.Uniform() - 0.5);
+    const double o = 0.1 + 0.8 * rng.Uniform();
     g.opacity_logit[i] = static_cast<float>(std::log(o / (1.0 - o)));
   }
   return g;

@@ -268,7 +268,7 @@ void WriteLpipsWeights(const std::filesystem::path& path, const LpipsWeights& we
 
 LpipsWeights RandomLpipsWeights(LpipsNet net, std::uint64_t seed) {
   SplitMix64 rng(seed);
-  auto uniform = [&] { return static_cast<double>(rng.Next() >> 11) * 0x1.0p-53; };
+  auto uniform = [&] { return rng.Uniform(); };
   LpipsWeights weights;
   weights.net = net;
   for (const LpipsLayerSpec& l : LpipsArchitecture(net)) {

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "mgso/eval/frame_exposure.h"
 #include "mgso/eval/lpips.h"
 #include "mgso/eval/trajectory_evaluation.h"
 #include "mgso/io/dataset.h"
@@ -72,15 +73,6 @@ struct RenderEvaluation {
   std::string lpips_note;       // the network used, or why LPIPS is absent
 };
 
-// A frame's exposure relative to the map's colours (frame ≈ gain · render + offset), e.g.
-// the odometry's estimate that `mgso run` writes to exposure.txt. A render is compared at
-// its frame's exposure: a map trained with exposure compensation holds one reference
-// exposure's colours, and the input frames do not.
-struct FrameExposure {
-  double timestamp = 0.0;
-  splat::ColourAffine exposure;
-};
-
 // Called for each evaluated frame with its render and reference (8-bit, same size).
 using RenderFrameCallback =
     std::function<void(const FrameQuality&, const ImageRgb8& render, const ImageRgb8& reference)>;
@@ -103,11 +95,6 @@ PinholeCamera BoxDownscaleCamera(const PinholeCamera& camera, int factor);
 // The render at `exposure`, clamped to [0, 1], ×255, rounded (3DGS evaluates saved 8-bit
 // images).
 ImageRgb8 QuantizeRender(const splat::RenderOutput& output, splat::ColourAffine exposure = {});
-
-// exposure.txt: one line per frame, `timestamp gain offset` (shortest round-trip decimals),
-// after a `#` header. Read errors name the file and line.
-std::string FormatExposures(const std::vector<FrameExposure>& exposures);
-std::vector<FrameExposure> ReadExposures(const std::filesystem::path& path);
 
 // Where a map's size is reported: bytes of the file (MB = 10⁶ bytes) and Gaussians (the
 // PLY header's vertex count; the file is not otherwise read).

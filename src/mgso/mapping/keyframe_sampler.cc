@@ -73,7 +73,7 @@ int TimesOfUseSampler::DrawByLoss() {
   };
   double total = 0.0;
   for (const Entry& e : entries_) total += weight(e);
-  double u = static_cast<double>(rng_.Next() >> 11) * 0x1.0p-53 * total;
+  double u = rng_.Uniform() * total;
   for (std::size_t k = 0; k < entries_.size(); ++k) {
     u -= weight(entries_[k]);
     if (u < 0.0) return static_cast<int>(k);
@@ -85,18 +85,20 @@ int TimesOfUseSampler::Next() {
   MGSO_CHECK(!empty(), "no keyframe to sample");
   if (order_stale_) Reshuffle();
   int entry = NextWithCredit();
-  if (entry < 0 && refill_ == Refill::kLoss) {
+  bool spends_credit = true;
+  if (entry < 0) {
     ++refills_;
-    entry = DrawByLoss();
-    ++entries_[static_cast<std::size_t>(entry)].remaining;  // taken back below
-  } else if (entry < 0) {
-    // A round without credit: one more use for everyone, and the walk goes on.
-    for (Entry& e : entries_) ++e.remaining;
-    ++refills_;
-    entry = NextWithCredit();
+    if (refill_ == Refill::kLoss) {
+      entry = DrawByLoss();  // a draw, not a use of credit
+      spends_credit = false;
+    } else {
+      // A round without credit: one more use for everyone, and the walk goes on.
+      for (Entry& e : entries_) ++e.remaining;
+      entry = NextWithCredit();
+    }
   }
   Entry& chosen = entries_[static_cast<std::size_t>(entry)];
-  --chosen.remaining;
+  if (spends_credit) --chosen.remaining;
   ++chosen.used;
   return chosen.keyframe_id;
 }

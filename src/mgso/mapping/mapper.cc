@@ -113,6 +113,7 @@ float Median(std::vector<float> values) {
 
 Mapper::Mapper(MapperOptions options, PinholeCamera camera)
     : options_(Validated(std::move(options))),
+      exposure_mode_(ParseExposureMode(options_.exposure)),
       camera_(ValidatedCamera(camera, options_)),
       seeder_(options_.seeding, camera_),
       renderer_(ColourAndAlphaOnly(options_.trainer.render)),
@@ -295,10 +296,10 @@ void Mapper::UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam,
 
 splat::ColourAffine Mapper::ExposureOf(const Segment& segment,
                                        const odometry::FrameBrightness& brightness) const {
-  if (options_.exposure == "off" || !brightness.known || !segment.reference) return {};
+  if (exposure_mode_ == ExposureMode::kOff || !brightness.known || !segment.reference) return {};
   const odometry::FrameBrightness& r = *segment.reference;
   const bool timed = brightness.timed && r.timed;
-  if (options_.exposure == "times" || options_.exposure == "auto") {
+  if (exposure_mode_ != ExposureMode::kAffine) {  // auto, times
     // The exposure times explain the brightness; the odometry's a and b, free without a
     // photometric calibration, drift (gains of 0.85-1.0 with offsets of up to 20 levels on
     // a constant-exposure sequence) and would only add that drift.
@@ -522,7 +523,7 @@ std::vector<int> Mapper::KeyframeIds(int segment) const {
   return ids;
 }
 
-ImageRgb8 Mapper::Render(int segment, const SE3d& world_from_cam, splat::ColourAffine exposure) {
+ImageRgb8 Mapper::Render(int segment, const SE3d& world_from_cam) {
   const splat::Gaussians& map = Map(segment);
   ImageRgb8 image(camera_.width, camera_.height);
   if (map.empty()) {
@@ -538,8 +539,8 @@ ImageRgb8 Mapper::Render(int segment, const SE3d& world_from_cam, splat::ColourA
   const splat::RenderOutput& output =
       renderer_.Render(map, splat::View{camera_, world_from_cam.Inverse()});
   for (std::size_t k = 0; k < output.color.size(); ++k) {
-    image.data()[k] = static_cast<std::uint8_t>(
-        std::lround(255.0f * std::clamp(exposure.Apply(output.color[k]), 0.0f, 1.0f)));
+    image.data()[k] =
+        static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(output.color[k], 0.0f, 1.0f)));
   }
   return image;
 }

@@ -138,8 +138,8 @@ class Mapper {
 
   // The map of `segment` rendered at full resolution from world_from_cam, clamped to
   // [0, 1] and rounded to 8 bits (the background where the segment has no map), in the
-  // map's reference colours or, given the exposure, as a camera at that exposure sees it.
-  ImageRgb8 Render(int segment, const SE3d& world_from_cam, splat::ColourAffine exposure = {});
+  // map's reference colours (ExposureOf relates them to a frame's).
+  ImageRgb8 Render(int segment, const SE3d& world_from_cam);
 
   // How an image of the given brightness relates to the segment's map colours (image =
   // gain · map + offset, see MapperOptions::exposure); the identity while the segment has
@@ -188,6 +188,7 @@ class Mapper {
   const float* Target(const TrainingKeyframe& keyframe, int level);
 
   MapperOptions options_;
+  ExposureMode exposure_mode_;  // options_.exposure, parsed
   PinholeCamera camera_;
   Seeder seeder_;
   splat::Renderer renderer_;       // evaluation renders

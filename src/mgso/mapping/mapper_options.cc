@@ -56,6 +56,14 @@ splat::TrainerOptions DefaultMapperTrainerOptions() {
   return options;
 }
 
+ExposureMode ParseExposureMode(const std::string& text) {
+  if (text == "auto") return ExposureMode::kAuto;
+  if (text == "times") return ExposureMode::kTimes;
+  if (text == "affine") return ExposureMode::kAffine;
+  if (text == "off") return ExposureMode::kOff;
+  throw InputError("option mapping.exposure", "must be auto, times, affine or off");
+}
+
 void MapperOptions::Validate() const {
   ValidateSeeding(seeding);
   ValidatePyramid(pyramid);
@@ -69,8 +77,7 @@ void MapperOptions::Validate() const {
           "mapping.extent.depth_factor", "must be finite and non-negative");
   Require(extent.camera_factor > 0.0 || extent.depth_factor > 0.0, "mapping.extent",
           "camera_factor and depth_factor cannot both be 0");
-  Require(exposure == "auto" || exposure == "times" || exposure == "affine" || exposure == "off",
-          "mapping.exposure", "must be auto, times, affine or off");
+  ParseExposureMode(exposure);
   trainer.Validate("mapping.trainer.");
 }
 

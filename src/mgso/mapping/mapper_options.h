@@ -162,4 +162,8 @@ struct MapperOptions {
   void Validate() const;
 };
 
+// MapperOptions::exposure as a value; InputError naming "mapping.exposure" for any other text.
+enum class ExposureMode { kAuto, kTimes, kAffine, kOff };
+ExposureMode ParseExposureMode(const std::string& text);
+
 }  // namespace mgso::mapping

@@ -14,7 +14,7 @@ namespace {
 
 // Uniform in [lo, hi) from a seeded generator.
 float Uniform(SplitMix64& rng, float lo, float hi) {
-  const double u = static_cast<double>(rng.Next() >> 11) * 0x1.0p-53;
+  const double u = rng.Uniform();
   return lo + static_cast<float>(u) * (hi - lo);
 }
 

@@ -59,7 +59,7 @@ class NormalSampler {
   }
 
  private:
-  double Uniform() { return static_cast<double>(rng_->Next() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double Uniform() { return rng_->Uniform(); }  // [0, 1)
   SplitMix64* rng_;
   bool has_spare_ = false;
   double spare_ = 0.0;

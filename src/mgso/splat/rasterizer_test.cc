@@ -17,9 +17,7 @@
 namespace mgso::splat {
 namespace {
 
-double Uniform(SplitMix64& rng, double lo, double hi) {
-  return lo + (hi - lo) * static_cast<double>(rng.Next() >> 11) * 0x1.0p-53;
-}
+double Uniform(SplitMix64& rng, double lo, double hi) { return lo + (hi - lo) * rng.Uniform(); }
 
 // Sets Gaussian i to a 2D Gaussian with standard deviations s1, s2 rotated by theta (plus
 // the 0.3 dilation), and its box: the opacity-aware extent of gsplat (the full cut-off

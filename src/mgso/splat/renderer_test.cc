@@ -19,8 +19,6 @@
 namespace mgso::splat {
 namespace {
 
-double Uniform(SplitMix64& rng) { return static_cast<double>(rng.Next() >> 11) * 0x1.0p-53; }
-
 View SmallView() {
   View view;
   view.camera = PinholeCamera{40, 30, 36.0, 34.0, 19.3, 14.6};
@@ -33,16 +31,16 @@ Gaussians SmallScene(int n, std::uint64_t seed) {
   SplitMix64 rng(seed);
   Gaussians g = Gaussians::Zeros(n, 0);
   for (int i = 0; i < n; ++i) {
-    const double z = 2.0 + Uniform(rng);
-    g.position[3 * i + 0] = static_cast<float>((Uniform(rng) - 0.5) * 0.6 * z);
-    g.position[3 * i + 1] = static_cast<float>((Uniform(rng) - 0.5) * 0.5 * z);
+    const double z = 2.0 + rng.Uniform();
+    g.position[3 * i + 0] = static_cast<float>((rng.Uniform() - 0.5) * 0.6 * z);
+    g.position[3 * i + 1] = static_cast<float>((rng.Uniform() - 0.5) * 0.5 * z);
     g.position[3 * i + 2] = static_cast<float>(z);
     for (int d = 0; d < 3; ++d) {
-      g.log_scale[3 * i + d] = static_cast<float>(std::log(0.08 + 0.12 * Uniform(rng)));
-      g.color[3 * i + d] = static_cast<float>((Uniform(rng) - 0.5) * 2.0);
+      g.log_scale[3 * i + d] = static_cast<float>(std::log(0.08 + 0.12 * rng.Uniform()));
+      g.color[3 * i + d] = static_cast<float>((rng.Uniform() - 0.5) * 2.0);
     }
-    for (int d = 0; d < 4; ++d) g.rotation[4 * i + d] = static_cast<float>(Uniform(rng) - 0.3);
-    g.opacity_logit[i] = static_cast<float>(Uniform(rng) * 2.0 - 1.0);
+    for (int d = 0; d < 4; ++d) g.rotation[4 * i + d] = static_cast<float>(rng.Uniform() - 0.3);
+    g.opacity_logit[i] = static_cast<float>(rng.Uniform() * 2.0 - 1.0);
   }
   return g;
 }
@@ -151,9 +149,9 @@ TEST(RenderPipeline, ParameterGradientsMatchFiniteDifferencesInDouble) {
   const int pixels = view.camera.width * view.camera.height;
   SplitMix64 rng(5);
   Weights w;
-  for (int k = 0; k < 3 * pixels; ++k) w.color.push_back(Uniform(rng) - 0.5);
-  for (int k = 0; k < pixels; ++k) w.depth.push_back(0.1 * (Uniform(rng) - 0.5));
-  for (int k = 0; k < pixels; ++k) w.alpha.push_back(Uniform(rng) - 0.5);
+  for (int k = 0; k < 3 * pixels; ++k) w.color.push_back(rng.Uniform() - 0.5);
+  for (int k = 0; k < pixels; ++k) w.depth.push_back(0.1 * (rng.Uniform() - 0.5));
+  for (int k = 0; k < pixels; ++k) w.alpha.push_back(rng.Uniform() - 0.5);
 
   Renderer renderer(options);
   renderer.Render(scene, view);

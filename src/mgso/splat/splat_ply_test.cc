@@ -26,7 +26,7 @@ Gaussians RandomGaussians(int n, int degree, std::uint64_t seed) {
   Gaussians g = Gaussians::Zeros(n, degree);
   for (int p = 0; p < kNumParams; ++p) {
     for (float& x : g.Data(static_cast<Param>(p))) {
-      x = static_cast<float>(static_cast<double>(rng.Next() >> 11) * 0x1.0p-53 * 4.0 - 2.0);
+      x = static_cast<float>(rng.Uniform() * 4.0 - 2.0);
     }
   }
   return g;

@@ -15,8 +15,6 @@
 namespace mgso::splat {
 namespace {
 
-double Uniform(SplitMix64& rng) { return static_cast<double>(rng.Next() >> 11) * 0x1.0p-53; }
-
 View SmallView() {
   View view;
   view.camera = PinholeCamera{48, 36, 44.0, 44.0, 23.5, 17.5};
@@ -34,7 +32,7 @@ Gaussians Wall(std::uint64_t seed) {
     g.position[3 * i + 2] = 2.0f;
     for (int d = 0; d < 3; ++d) {
       g.log_scale[3 * i + d] = std::log(0.2f);
-      g.color[3 * i + d] = static_cast<float>((Uniform(rng) - 0.5) * 2.5);
+      g.color[3 * i + d] = static_cast<float>((rng.Uniform() - 0.5) * 2.5);
     }
     g.rotation[4 * i] = 1.0f;
     g.opacity_logit[i] = 3.0f;
@@ -88,7 +86,7 @@ TEST(Trainer, ExposureOfTheTargetTrainsTheReferenceColours) {
       MeanAbsDifference(Trained(initial, darker, exposure, steps), reference);
   const double uncompensated = MeanAbsDifference(Trained(initial, darker, {}, steps), reference);
   ASSERT_GT(start, 0.05);
-  EXPECT_LT(plain, 0.4 * start);  // measured 0.026 from 0.099
+  EXPECT_LT(plain, 0.3 * start);  // measured 0.026 from 0.099
   // Told the exposure, the darker target trains the reference colours about as well as the
   // reference itself; not told, the map learns the darker colours.
   EXPECT_LT(compensated, 1.2 * plain);          // measured 0.027

@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "mgso/eval/render_evaluation.h"
+#include "mgso/eval/frame_exposure.h"
 #include "mgso/io/dataset.h"
 #include "mgso/io/point_cloud_ply.h"
 #include "mgso/mapping/mapper.h"

@@ -132,7 +132,7 @@ splat::Gaussians InitializeRandom(const TrainConfig& config, const PosedImages& 
   lo.array() -= extent;
   hi.array() += extent;
   SplitMix64 rng(config.seed ^ 0x13198a2e03707344ULL);
-  auto uniform = [&] { return static_cast<double>(rng.Next() >> 11) * 0x1.0p-53; };
+  auto uniform = [&] { return rng.Uniform(); };
   std::vector<Vec3f> positions;
   std::vector<Vec3f> colors;
   for (int i = 0; i < config.init_points; ++i) {

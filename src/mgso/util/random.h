@@ -29,6 +29,8 @@ class SplitMix64 {
   }
   // Uniform in [0, n) for n ≥ 1; the modulo bias is below n / 2^64.
   std::uint64_t Below(std::uint64_t n) { return Next() % n; }
+  // Uniform in [0, 1): the top 53 bits of Next() as a double.
+  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
 
   std::uint64_t state() const { return state_; }
 

@@ -29,6 +29,20 @@ TEST(SplitMix64, BelowStaysInRangeAndCoversIt) {
   for (int c : counts) EXPECT_NEAR(c, 1000, 150);
 }
 
+TEST(SplitMix64, UniformIsTheTop53BitsInTheUnitInterval) {
+  SplitMix64 rng(1234567);
+  EXPECT_EQ(rng.Uniform(), static_cast<double>(6457827717110365317ULL >> 11) / 9007199254740992.0);
+  double sum = 0.0;
+  for (int i = 0; i < 10000; ++i) {
+    const double u = rng.Uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    sum += u;
+  }
+  EXPECT_NEAR(sum / 10000.0, 0.5, 0.01);
+  EXPECT_EQ(SplitMix64(0).Uniform(), static_cast<double>(SplitMix64(0).Next() >> 11) * 0x1.0p-53);
+}
+
 TEST(Mix64, IsABijectionOnSmallInputs) {
   EXPECT_EQ(Mix64(0), 0u);
   EXPECT_NE(Mix64(1), Mix64(2));
