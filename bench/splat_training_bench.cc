@@ -6,7 +6,13 @@
 // measured on this machine kind (../shared/reference/gaussian_splatting.md §3: 54 / 165 /
 // 490 ms per iteration at the three sizes with 5k Gaussians).
 //
-//   build/bin/mgso_splat_training_bench [--quick | --one WIDTH HEIGHT GAUSSIANS]
+//   build/bin/mgso_splat_training_bench [--quick | --one WIDTH HEIGHT GAUSSIANS [THREADS
+//   [PRIORITY]]]
+//
+// --one with THREADS and PRIORITY (a class of util/thread_priority.h) times the trainer's
+// iteration on a pool of THREADS with workers at PRIORITY, as the real-time mapper's
+// (run.mapper_threads at run.mapper_priority); the forward/backward columns keep the
+// default pool.
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +27,7 @@
 #include "mgso/splat/renderer.h"
 #include "mgso/splat/trainer.h"
 #include "mgso/util/random.h"
+#include "mgso/util/thread_priority.h"
 #include "mgso/util/timer.h"
 
 namespace mgso::splat {
@@ -72,7 +79,8 @@ struct Row {
   double forward_ms, backward_ms, iteration_ms, peak_mb;
 };
 
-Row Measure(int width, int height, int n, int repetitions) {
+Row Measure(int width, int height, int n, int repetitions, int trainer_threads = 0,
+            const char* trainer_priority = "normal") {
   const View view = MakeView(width, height);
   // The target: a render of another scene of the same size.
   Renderer target_renderer;
@@ -105,6 +113,7 @@ Row Measure(int width, int height, int n, int repetitions) {
   options.densification.stop_iteration = (1 << 29) + 1;
   options.densification.opacity_reset_interval = 0;
   Trainer trainer(options, scene, 5.0f);
+  trainer.SetNumThreads(trainer_threads, trainer_priority);
   std::vector<double> iteration;
   for (int r = 0; r < repetitions + 1; ++r) {
     Stopwatch watch;
@@ -116,13 +125,16 @@ Row Measure(int width, int height, int n, int repetitions) {
 
 int Main(int argc, char** argv) {
   // --one W H N: one configuration, e.g. for a profiler.
-  if (argc == 5 && std::strcmp(argv[1], "--one") == 0) {
+  if (argc >= 5 && argc <= 7 && std::strcmp(argv[1], "--one") == 0) {
     const int width = std::atoi(argv[2]), height = std::atoi(argv[3]), n = std::atoi(argv[4]);
-    if (width <= 0 || height <= 0 || n <= 0) {
-      std::fprintf(stderr, "usage: %s --one WIDTH HEIGHT GAUSSIANS\n", argv[0]);
+    const int threads = argc >= 6 ? std::atoi(argv[5]) : 0;
+    const char* priority = argc >= 7 ? argv[6] : "normal";
+    if (width <= 0 || height <= 0 || n <= 0 || threads < 0 || !IsThreadPriority(priority)) {
+      std::fprintf(stderr, "usage: %s --one WIDTH HEIGHT GAUSSIANS [THREADS [PRIORITY]]\n",
+                   argv[0]);
       return 2;
     }
-    const Row row = Measure(width, height, n, 30);
+    const Row row = Measure(width, height, n, 30, threads, priority);
     std::printf("%dx%d, %d Gaussians: forward %.2f ms, backward %.2f ms, iteration %.2f ms\n",
                 width, height, n, row.forward_ms, row.backward_ms, row.iteration_ms);
     return 0;

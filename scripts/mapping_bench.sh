@@ -84,6 +84,13 @@ sequence_dir() {  # sequence_dir NAME: generated on first use with the current b
 
 metric() { jq -r "$2 // \"-\"" "$1/metrics.json"; }
 fixed() { [[ "$1" == - || "$1" == null ]] && echo - || printf "%.${2}f" "$1"; }
+# The final iterations' wall time; a tree older than thread_cpu_s (before 533b95c) gives the
+# run's wall time after the stream instead (the final iterations and the last event dispatch:
+# about 0.1 s more).
+final_wall() {
+  jq -r '.thread_cpu_s.final_iterations_wall // (if .wall_s and .stream_s then .wall_s - .stream_s else "-" end)' \
+    "$1/metrics.json"
+}
 
 cpu=$(lscpu 2>/dev/null | sed -n 's/^Model name:[[:space:]]*//p' | head -1)
 table="$out/table.md"
@@ -121,7 +128,7 @@ for name in "${names[@]}"; do
       "$(metric "$s" .dropped_frames)" \
       "$(fixed "$(metric "$f" .psnr_db)" 2)" "$(fixed "$(metric "$f" .ssim)" 3)" \
       "$(metric "$f" .num_gaussians)" "$(fixed "$(metric "$f" .map_mb)" 2)" \
-      "$(fixed "$(metric "$f" .thread_cpu_s.final_iterations_wall)" 1)" \
+      "$(fixed "$(final_wall "$f")" 1)" \
       "$train_psnr" >>"$table"
   done
 done

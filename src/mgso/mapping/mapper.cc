@@ -395,6 +395,9 @@ void Mapper::EnsureTrainer(Segment& segment) {
   const float extent = SceneExtent(segment);
   segment.trainer =
       std::make_unique<splat::Trainer>(trainer_options, std::move(segment.pending), extent);
+  if (render_priority_ != "normal") {
+    segment.trainer->SetNumThreads(trainer_options.render.num_threads, render_priority_);
+  }
   segment.pending = splat::Gaussians();
   segment.pending.sh_degree = options_.seeding.gaussians.sh_degree;
   std::vector<float>().swap(segment.seeded_depths);
@@ -410,12 +413,13 @@ const float* Mapper::Target(const TrainingKeyframe& keyframe, int level) {
   return full_target_.data();
 }
 
-void Mapper::SetRenderThreads(int n) {
+void Mapper::SetRenderThreads(int n, std::string_view worker_priority) {
   options_.trainer.render.num_threads = n;
-  renderer_.SetNumThreads(n);
-  seed_renderer_.SetNumThreads(n);
+  render_priority_ = std::string(worker_priority);
+  renderer_.SetNumThreads(n, worker_priority);
+  seed_renderer_.SetNumThreads(n, worker_priority);
   for (auto& [id, segment] : segments_) {
-    if (segment->trainer) segment->trainer->renderer().SetNumThreads(n);
+    if (segment->trainer) segment->trainer->SetNumThreads(n, worker_priority);
   }
 }
 

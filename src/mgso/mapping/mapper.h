@@ -19,6 +19,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "mgso/camera/pinhole_camera.h"
@@ -118,8 +119,10 @@ class Mapper {
   bool TrainStep(int segment);
 
   // Threads of every renderer (training and seeding), e.g. every core for the final
-  // iterations once the stream has ended (0: one per hardware thread).
-  void SetRenderThreads(int n);
+  // iterations once the stream has ended (0: one per hardware thread). Workers other than
+  // the calling thread run at worker_priority (thread_priority.h): the real-time runner's
+  // mapping thread gets helpers at its own low class.
+  void SetRenderThreads(int n, std::string_view worker_priority = "normal");
 
   int iterations() const { return iterations_; }
   int num_keyframes() const;  // all segments
@@ -203,7 +206,8 @@ class Mapper {
   std::vector<PendingSeed> pending_;
   int current_segment_ = -1;
   int iterations_ = 0;
-  std::vector<float> full_target_;  // [H·W·3] scratch: a full-resolution target
+  std::string render_priority_ = "normal";  // of the renderers' workers (SetRenderThreads)
+  std::vector<float> full_target_;          // [H·W·3] scratch: a full-resolution target
   MapperStepInfo last_step_;
   MapperStats stats_;
   TimingStats timing_;

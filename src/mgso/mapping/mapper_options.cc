@@ -50,6 +50,14 @@ splat::TrainerOptions DefaultMapperTrainerOptions() {
   densification.opacity_reset_interval = 0;      // as Photo-SLAM's monocular configs
   densification.max_screen_radius = 0.0;         // the paper prunes by opacity only
   densification.max_world_size = 0.0;
+  // Learning rates for the few dozen uses a keyframe gets from a CPU mapper (3DGS's are
+  // tuned for 30k iterations on a GPU): colour and log-scale × 4, position × 2; opacity and
+  // rotation as 3DGS. Deterministic, default sequence, ~300 iterations in the stream:
+  // 27.7 → 28.5 dB, and 35.0 → 35.2 dB after 1000 more (docs/mapping.md, "Training").
+  splat::AdamOptions& adam = options.adam;
+  adam.color_lr = 4.0 * 0.0025;
+  adam.log_scale_lr = 4.0 * 0.005;
+  adam.position_lr_init = 2.0 * 0.00016;
   // The mapping thread keeps to one core: on a 2-core machine the tracking thread has the
   // other, and real-time tracking comes first (docs/system.md).
   options.render.num_threads = 1;

@@ -32,6 +32,17 @@ TEST(MapperOptions, DefaultsAreValidAndFollowThePaper) {
   EXPECT_EQ(options.seeding.gaussians.initial_opacity, 0.5f);
   EXPECT_EQ(splat::InitializationOptions{}.initial_opacity, 0.1f);  // 3DGS's, for mgso train
   EXPECT_EQ(options.seeding.max_pixel_scale, 10.0);
+  // Colour and log-scale rates × 4, the position rate × 2; opacity and rotation as 3DGS's,
+  // which mgso train keeps.
+  const splat::AdamOptions gs;
+  const splat::AdamOptions& adam = options.trainer.adam;
+  EXPECT_DOUBLE_EQ(adam.color_lr, 4 * gs.color_lr);
+  EXPECT_DOUBLE_EQ(adam.log_scale_lr, 4 * gs.log_scale_lr);
+  EXPECT_DOUBLE_EQ(adam.position_lr_init, 2 * gs.position_lr_init);
+  EXPECT_DOUBLE_EQ(adam.position_lr_final, gs.position_lr_final);
+  EXPECT_DOUBLE_EQ(adam.opacity_lr, gs.opacity_lr);
+  EXPECT_DOUBLE_EQ(adam.rotation_lr, gs.rotation_lr);
+  EXPECT_DOUBLE_EQ(adam.sh_rest_lr, gs.sh_rest_lr);
 }
 
 TEST(MapperOptions, ErrorsNameTheMappingKey) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -385,12 +386,15 @@ struct MapperRun {
 
 // Three keyframes, 15 steps after each (interleaved = true: seeding then sees the trained
 // map), or all three first and then 45 steps.
-MapperRun RunMapper(std::uint64_t seed, int densify_interval, bool interleaved) {
+// threads, priority: the renderers' pools after construction (Mapper::SetRenderThreads).
+MapperRun RunMapper(std::uint64_t seed, int densify_interval, bool interleaved, int threads = 2,
+                    std::string_view priority = "normal") {
   MapperOptions options = TestOptions();
   options.seed = seed;
   options.trainer.densification.interval = densify_interval;
   options.trainer.render.num_threads = 2;
   Mapper mapper(options, MapperTestCamera());
+  mapper.SetRenderThreads(threads, priority);
   Mapper seeding_only(options, MapperTestCamera());
   MapperRun run;
   auto train = [&](int steps) {
@@ -440,6 +444,21 @@ TEST(Mapper, SameEventsAndSeedGiveTheSameTrainedMap) {
     EXPECT_EQ(a.trained.opacity_logit, b.trained.opacity_logit);
     EXPECT_EQ(a.trained.color, b.trained.color);
   }
+}
+
+// The real-time runner's pools (helpers of the mapping thread's own at SCHED_IDLE) train
+// the same map as one thread, bit for bit: every parallel stage writes disjoint outputs or
+// reduces in a fixed order. Also covers a segment's trainer created after the switch.
+TEST(Mapper, IdleHelperThreadsTrainTheSameMapAsOneThread) {
+  const MapperRun one = RunMapper(5, 20, true, 1);
+  const MapperRun helpers = RunMapper(5, 20, true, 3, "idle");
+  EXPECT_EQ(one.keyframes, helpers.keyframes);
+  EXPECT_EQ(one.sizes, helpers.sizes);
+  ASSERT_EQ(one.trained.size(), helpers.trained.size());
+  EXPECT_EQ(one.trained.position, helpers.trained.position);
+  EXPECT_EQ(one.trained.log_scale, helpers.trained.log_scale);
+  EXPECT_EQ(one.trained.opacity_logit, helpers.trained.opacity_logit);
+  EXPECT_EQ(one.trained.color, helpers.trained.color);
 }
 
 TEST(Mapper, BadKeyframesAndCamerasAreInputErrors) {

@@ -93,6 +93,10 @@ class ImageLoss {
   double Evaluate(const float* rendered, const float* target, int width, int height, int channels,
                   float* grad, const float* mask = nullptr);
 
+  // Another pool for the next calls (null: the calling thread only); same rules as the
+  // constructor's.
+  void set_pool(ThreadPool* pool) { pool_ = pool; }
+
   const ImageLossTerms& last_terms() const { return terms_; }
   const Options& options() const { return options_; }
 

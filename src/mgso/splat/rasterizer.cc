@@ -499,7 +499,9 @@ class BackwardTile {
 float FastExp(float x) { return ExpCore<float, std::int32_t>(x); }
 
 Rasterizer::Rasterizer(RasterOptions options)
-    : options_(options), pool_(std::make_unique<ThreadPool>(options.num_threads)) {
+    : options_(options),
+      own_pool_(std::make_unique<ThreadPool>(options.num_threads)),
+      pool_(own_pool_.get()) {
   // The backward pass divides by 1 − α, so α must stay below 1.
   Require(options_.max_alpha > 0.0f && options_.max_alpha < 1.0f, "splat.raster.max_alpha",
           "must be in (0, 1)");
@@ -513,9 +515,17 @@ Rasterizer::Rasterizer(RasterOptions options)
 
 Rasterizer::~Rasterizer() = default;
 
-void Rasterizer::SetNumThreads(int n) {
+void Rasterizer::SetNumThreads(int n, std::string_view worker_priority) {
   options_.num_threads = n;
-  pool_ = std::make_unique<ThreadPool>(n);
+  own_pool_ = std::make_unique<ThreadPool>(n, worker_priority);
+  pool_ = own_pool_.get();
+}
+
+void Rasterizer::UsePool(ThreadPool* pool) {
+  MGSO_CHECK(pool != nullptr, "no pool");
+  options_.num_threads = pool->num_threads();
+  own_pool_.reset();
+  pool_ = pool;
 }
 
 // (The parallel loops' lambdas capture at most two references, which std::function stores
@@ -544,7 +554,7 @@ void Rasterizer::PackRecords(const ProjectedGaussians& g) {
 void Rasterizer::Forward(const ProjectedGaussians& gaussians, RenderOutput* out) {
   const int width = gaussians.width, height = gaussians.height;
   MGSO_CHECK(width >= 0 && height >= 0, "image size " << width << "x" << height);
-  binning_.Build(gaussians, options_.min_alpha, pool_.get());
+  binning_.Build(gaussians, options_.min_alpha, pool_);
   PackRecords(gaussians);
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
   out->width = width;

@@ -20,16 +20,17 @@ Renderer::Renderer(RenderOptions options)
       pool_(std::make_unique<ThreadPool>(options_.num_threads)),
       rasterizer_([this] {
         RasterOptions raster = options_.raster;
-        raster.num_threads = options_.num_threads;  // one thread budget for the renderer
+        raster.num_threads = 1;  // no pool of its own: it shares the renderer's (below)
         return raster;
       }()) {
   options_.Validate();
+  rasterizer_.UsePool(pool_.get());
 }
 
-void Renderer::SetNumThreads(int n) {
+void Renderer::SetNumThreads(int n, std::string_view worker_priority) {
   options_.num_threads = n;
-  pool_ = std::make_unique<ThreadPool>(n);
-  rasterizer_.SetNumThreads(n);
+  pool_ = std::make_unique<ThreadPool>(n, worker_priority);
+  rasterizer_.UsePool(pool_.get());
 }
 
 const RenderOutput& Renderer::Render(const Gaussians& gaussians, const View& view) {

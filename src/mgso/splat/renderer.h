@@ -6,7 +6,8 @@
 // a training iteration allocates nothing once warm.
 //
 // Not thread-safe: one Renderer per thread that renders (the mapper's training thread, an
-// evaluation). It uses its own worker pool for the data-parallel stages.
+// evaluation). It uses its own worker pool for the data-parallel stages (the projection's
+// and the rasterizer's: one set of threads).
 
 #include <memory>
 
@@ -58,8 +59,12 @@ class Renderer {
   const ProjectedGradients& projected_gradients() const { return projected_grads_; }
   const RenderOptions& options() const { return options_; }
   // New pools of n threads for the projection and the rasterizer (0: one per hardware
-  // thread). Results do not depend on it beyond float summation order.
-  void SetNumThreads(int n);
+  // thread; worker_priority as ThreadPool's). Results do not depend on it beyond float
+  // summation order.
+  void SetNumThreads(int n, std::string_view worker_priority = "normal");
+  // The projection's and the rasterizer's pool (replaced by SetNumThreads), for the other
+  // data-parallel stages of a training step to share the same thread budget.
+  ThreadPool* pool() const { return pool_.get(); }
 
  private:
   RenderOptions options_;

@@ -30,7 +30,7 @@ Trainer::Trainer(TrainerOptions options, Gaussians initial, float scene_extent)
       gaussians_(std::move(initial)),
       scene_extent_(scene_extent),
       renderer_(WithoutDepth(options_.render)),
-      loss_(options_.loss),
+      loss_(options_.loss, renderer_.pool()),
       adam_(options_.adam, scene_extent),
       densifier_(options_.densification) {
   options_.Validate();
@@ -81,6 +81,11 @@ TrainStepStats Trainer::Step(const View& view, const float* target, const float*
   timing_.Add("densify", watch.LapMs());
   stats.num_gaussians = gaussians_.size();
   return stats;
+}
+
+void Trainer::SetNumThreads(int n, std::string_view worker_priority) {
+  renderer_.SetNumThreads(n, worker_priority);
+  loss_.set_pool(renderer_.pool());
 }
 
 void Trainer::AddGaussians(const Gaussians& more) {

@@ -62,7 +62,10 @@ class Trainer {
   const Gaussians& gaussians() const { return gaussians_; }
   int iteration() const { return iteration_; }
   float scene_extent() const { return scene_extent_; }
-  Renderer& renderer() { return renderer_; }
+  const Renderer& renderer() const { return renderer_; }
+  // Threads of the step's data-parallel stages: projection, rasterizer and the loss share
+  // one pool of n (0: one per hardware thread; worker_priority as ThreadPool's).
+  void SetNumThreads(int n, std::string_view worker_priority = "normal");
   const TrainerOptions& options() const { return options_; }
   // Per-stage times of the steps so far (render, loss, backward, adam, densify).
   const TimingStats& timing() const { return timing_; }

@@ -110,6 +110,8 @@ LatencySummary SummarizeLatencies(std::vector<double> latencies_ms) {
 void RunSettings::Validate() const {
   Require(final_iterations >= 0, "run.final_iterations", "must be non-negative");
   Require(final_threads >= 0 && final_threads <= 256, "run.final_threads", "must be in [0, 256]");
+  Require(mapper_threads >= 0 && mapper_threads <= 256, "run.mapper_threads",
+          "must be in [0, 256]");
   Require(frame_queue >= 1, "run.frame_queue", "must be at least 1");
   Require(event_queue >= 16, "run.event_queue", "must be at least 16");
   Require(IsThreadPriority(mapper_priority), "run.mapper_priority",

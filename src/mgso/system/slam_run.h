@@ -63,6 +63,11 @@ struct RunSettings {
   // Scheduling class of the mapping thread while frames arrive: idle (SCHED_IDLE: it runs
   // only on CPU time no other thread wants), nice19, nice10, or normal.
   std::string mapper_priority = "idle";
+  // Threads of the mapper's training and seeding while frames arrive (threaded runner): the
+  // mapping thread and mapper_threads − 1 helpers of its own at mapper_priority, which take
+  // only CPU time that tracking leaves (ThreadPool's own workers). 0: keep
+  // mapping.trainer.render.num_threads, on oneTBB's workers.
+  int mapper_threads = 2;
   // Real time: the mapper also pauses while the densification's thread is behind (skipping
   // extra-point traces), so that the densification, which seeds the map, comes first (the
   // stated order: mapper, then densification). Both run at a low scheduling class and the
@@ -96,6 +101,7 @@ struct RunSettings {
     v("frame_queue", frame_queue);
     v("event_queue", event_queue);
     v("mapper_priority", mapper_priority);
+    v("mapper_threads", mapper_threads);
     v("mapper_yields_to_densification", mapper_yields_to_densification);
     v("initializer_takes_newest", initializer_takes_newest);
     v("preload", preload);

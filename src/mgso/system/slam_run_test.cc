@@ -46,6 +46,11 @@ TEST(RunSettings, RejectsUnknownMapperPriorityAndBadThreads) {
   settings = RunSettings{};
   settings.final_threads = -1;
   testing::ExpectInputError([&] { settings.Validate(); }, {"run.final_threads"});
+  for (const int threads : {-1, 257}) {
+    settings = RunSettings{};
+    settings.mapper_threads = threads;
+    testing::ExpectInputError([&] { settings.Validate(); }, {"run.mapper_threads"});
+  }
   settings = RunSettings{};
   settings.shedding.points_backlog = 1;
   testing::ExpectInputError([&] { settings.Validate(); }, {"run.shedding.points_backlog"});

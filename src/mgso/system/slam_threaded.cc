@@ -150,6 +150,9 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
   std::jthread mapper_thread([&] {
     SetThisThreadsPriority(config.run.mapper_priority);
     try {
+      if (config.run.mapper_threads > 0) {
+        parts.mapper.SetRenderThreads(config.run.mapper_threads, config.run.mapper_priority);
+      }
       RunMapperLoop(parts.mapper, events, mapper_hold, mapper_progress, &result.mapper_paused_s,
                     &result.mapper_yielded_s);
     } catch (...) {

@@ -1,7 +1,10 @@
 #pragma once
 // A fixed-size worker pool for data-parallel loops, owned by the component that uses it
 // (never global). Backed by a TBB task arena, so pools of different components do not
-// oversubscribe each other's threads.
+// oversubscribe each other's threads; or, for a pool whose workers must run at a lower
+// scheduling class (the online mapper's, SCHED_IDLE beside the real-time tracker), by its own
+// threads at that class: oneTBB's workers are shared by every arena, and an unprivileged
+// thread put in SCHED_IDLE cannot leave it again.
 //
 // Determinism: ForEachChunk splits a range into chunks whose boundaries depend only on
 // the range and the chunk count, never on scheduling. Code that writes per-chunk results
@@ -9,6 +12,7 @@
 
 #include <functional>
 #include <memory>
+#include <string_view>
 
 namespace mgso {
 
@@ -16,7 +20,12 @@ class ThreadPool {
  public:
   // num_threads <= 0 means one per hardware thread. With 1 everything runs inline, and so
   // under ThreadSanitizer whatever the size (it cannot see into oneTBB's joins).
-  explicit ThreadPool(int num_threads = 0);
+  //
+  // worker_priority: a scheduling class of thread_priority.h. "normal" uses oneTBB's workers;
+  // any other starts num_threads − 1 threads of this pool's own at that class (the calling
+  // thread is the last worker and keeps its own class). Work is claimed piece by piece, so
+  // a worker the kernel leaves waiting delays a loop by at most the piece it holds.
+  explicit ThreadPool(int num_threads = 0, std::string_view worker_priority = "normal");
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;
@@ -37,8 +46,13 @@ class ThreadPool {
 
  private:
   struct Impl;
+  class OwnWorkers;
+  // Runs task(0) … task(num_tasks − 1), each once, on the pool's threads and the caller's.
+  void Run(int num_tasks, const std::function<void(int)>& task);
+
   int num_threads_;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Impl> impl_;               // oneTBB's workers, or
+  std::unique_ptr<OwnWorkers> own_workers_;  // this pool's own
 };
 
 }  // namespace mgso
