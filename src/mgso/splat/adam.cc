@@ -96,7 +96,7 @@ float Adam::LearningRate(Param p) const {
   return 0.0f;
 }
 
-void Adam::Step(Gaussians* params, const Gaussians& grads) {
+void Adam::Step(Gaussians* params, const Gaussians& grads, ThreadPool* pool) {
   MGSO_CHECK(params != nullptr, "no parameters");
   MGSO_CHECK(SameShape(*params, grads),
              "gradients of " << grads.size() << " rows (degree " << grads.sh_degree << ") for "
@@ -120,9 +120,20 @@ void Adam::Step(Gaussians* params, const Gaussians& grads) {
                                 static_cast<float>(double{lr[p]} / bias1),
                                 static_cast<float>(1.0 / std::sqrt(bias2)),
                                 static_cast<float>(options_.eps)};
-    std::vector<float>& values = params->Data(param);
-    AdamUpdate(c, values.size(), values.data(), grads.Data(param).data(),
-               first_moment_.Data(param).data(), second_moment_.Data(param).data());
+    float* values = params->Data(param).data();
+    const float* grad = grads.Data(param).data();
+    float* m = first_moment_.Data(param).data();
+    float* v = second_moment_.Data(param).data();
+    const int n = static_cast<int>(params->Data(param).size());
+    if (pool == nullptr || pool->num_threads() == 1) {
+      AdamUpdate(c, static_cast<std::size_t>(n), values, grad, m, v);
+      continue;
+    }
+    const StepCoefficients* coefficients = &c;
+    pool->ParallelFor(0, n, 16384, [&](int begin, int end) {
+      AdamUpdate(*coefficients, static_cast<std::size_t>(end - begin), values + begin, grad + begin,
+                 m + begin, v + begin);
+    });
   }
 }
 

@@ -13,6 +13,7 @@
 #include <span>
 
 #include "mgso/splat/gaussians.h"
+#include "mgso/util/thread_pool.h"
 
 namespace mgso::splat {
 
@@ -58,8 +59,9 @@ class Adam {
 
   // One bias-corrected Adam step of every parameter array, a fused pass over each (moments
   // and parameter updated together). grads has the shape of *params. Moments that have no
-  // rows yet (a fresh optimizer) start at zero for all of params' rows.
-  void Step(Gaussians* params, const Gaussians& grads);
+  // rows yet (a fresh optimizer) start at zero for all of params' rows. With a pool the
+  // arrays are updated in chunks on its threads (every element alone: the same result).
+  void Step(Gaussians* params, const Gaussians& grads, ThreadPool* pool = nullptr);
 
   // The position rate for schedule step `step` (0 gives init·E, ≥ position_lr_steps gives
   // final·E). Step() uses PositionLearningRate(step()).

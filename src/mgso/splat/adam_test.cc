@@ -205,6 +205,30 @@ TEST(Adam, ConvergesOnAQuadratic) {
   }
 }
 
+// On a pool the arrays are updated in chunks; every element is updated alone, so the
+// result is the same bit for bit (arrays longer than a chunk, and of every pool kind).
+TEST(Adam, PoolGivesTheSameStepsBitForBit) {
+  SplitMix64 rng(11);
+  const Gaussians start = RandomGaussians(20000, 1, rng);
+  std::vector<Gaussians> grads;
+  for (int s = 0; s < 3; ++s) grads.push_back(RandomGaussians(20000, 1, rng));
+  auto run = [&](ThreadPool* pool) {
+    Gaussians params = start;
+    Adam adam(AdamOptions(), 2.0f);
+    for (const Gaussians& g : grads) adam.Step(&params, g, pool);
+    return params;
+  };
+  const Gaussians serial = run(nullptr);
+  ThreadPool tbb(2), own(3, "nice19");
+  for (ThreadPool* pool : {&tbb, &own}) {
+    const Gaussians pooled = run(pool);
+    for (int p = 0; p < kNumParams; ++p) {
+      const auto param = static_cast<Param>(p);
+      EXPECT_EQ(pooled.Data(param), serial.Data(param)) << "param " << p;
+    }
+  }
+}
+
 TEST(Adam, MomentsFollowRowOperations) {
   SplitMix64 rng(5);
   Gaussians params = RandomGaussians(3, 0, rng);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include "mgso/util/error.h"
 #include "mgso/util/options.h"
@@ -100,17 +101,46 @@ inline IntW<W> LaneIndex() {
   return v;
 }
 
-// Pairwise (halving) sum of the lanes: log2(W) shuffle-adds.
-template <int W>
-inline float HorizontalSum(FloatW<W> v) {
-  if constexpr (W == 16) {
-    return HorizontalSum<8>(__builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7) +
-                            __builtin_shufflevector(v, v, 8, 9, 10, 11, 12, 13, 14, 15));
-  } else if constexpr (W == 8) {
-    return HorizontalSum<4>(__builtin_shufflevector(v, v, 0, 1, 2, 3) +
-                            __builtin_shufflevector(v, v, 4, 5, 6, 7));
+// The lane sums of n vectors at once (out[k] = Σ lanes of v[k]), as a transposed tree: each
+// round adds the low and high halves of every lane group of two vectors into one vector
+// with twice as many groups of half the width. log2(W) rounds and about 3(n − 1) shuffles
+// and adds in all, against n·log2(W) shuffle-adds for one horizontal sum per vector: the
+// backward pass's 12 gradient sums per instance were a large part of a small Gaussian's
+// cost.
+//
+// Output lane i of a round from groups of S lanes (G = W/S groups per input): group
+// og = i / (S/2) comes from x's groups (og < G) then y's, lane r = i % (S/2) of its low
+// half, or of its high half.
+template <int W, int S, bool kHigh>
+constexpr int HalfLane(int i) {
+  const int half = S / 2, groups = W / S;
+  const int og = i / half, r = i % half;
+  const int lane = (og % groups) * S + r + (kHigh ? half : 0);
+  return og < groups ? lane : lane + W;
+}
+template <int W, int S, bool kHigh, std::size_t... I>
+inline FloatW<W> HalfLanes(FloatW<W> x, FloatW<W> y, std::index_sequence<I...>) {
+  return __builtin_shufflevector(x, y, HalfLane<W, S, kHigh>(static_cast<int>(I))...);
+}
+// One round on m vectors (in place); returns how many are left, ⌈m/2⌉ (an odd last one
+// pairs with zeros). Vector j then holds the sums of vectors 2j and 2j + 1, in that order.
+template <int W, int S>
+inline int LaneSumRound(FloatW<W>* v, int m) {
+  const auto lanes = std::make_index_sequence<W>{};
+  for (int j = 0; 2 * j < m; ++j) {
+    const FloatW<W> x = v[2 * j];
+    const FloatW<W> y = 2 * j + 1 < m ? v[2 * j + 1] : FloatW<W>{};
+    v[j] = HalfLanes<W, S, false>(x, y, lanes) + HalfLanes<W, S, true>(x, y, lanes);
+  }
+  return (m + 1) / 2;
+}
+// The n lane sums of v[0..n) into out[0..n); v is overwritten.
+template <int W, int S = W>
+inline void LaneSums(FloatW<W>* v, int num_vectors, int n, float* out) {
+  if constexpr (S == 1) {
+    for (int k = 0; k < n; ++k) out[k] = v[k / W][k % W];
   } else {
-    return (v[0] + v[2]) + (v[1] + v[3]);
+    LaneSums<W, S / 2>(v, LaneSumRound<W, S>(v, num_vectors), n, out);
   }
 }
 
@@ -476,7 +506,7 @@ class BackwardTile {
         acc[kSlotC] += v_power * dy2;
       }
     }
-    for (int s = 0; s < kSlotValues; ++s) slot[s] = HorizontalSum<W>(acc[s]);
+    LaneSums<W>(acc, kSlotValues, kSlotValues, slot);
     // ∂power/∂A = −½dx², ∂power/∂B = −dx dy, ∂power/∂C = −½dy².
     slot[kSlotA] *= -0.5f;
     slot[kSlotBB] *= -1.0f;

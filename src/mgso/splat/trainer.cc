@@ -73,7 +73,7 @@ TrainStepStats Trainer::Step(const View& view, const float* target, const float*
 
   densifier_.AccumulateStats(renderer_.projected_gradients(), renderer_.projected().radius, width,
                              height);
-  adam_.Step(&gaussians_, gradients_);
+  adam_.Step(&gaussians_, gradients_, renderer_.pool());
   timing_.Add("adam", watch.LapMs());
 
   ++iteration_;
