@@ -50,6 +50,7 @@ struct Mapper::Segment {
   std::optional<odometry::FrameBrightness> reference;
   splat::Gaussians pending;                 // the map until the first training step
   std::unique_ptr<splat::Trainer> trainer;  // from the first training step on
+  std::vector<std::int32_t> hosts;          // per row of map(): the keyframe that seeded it
   std::vector<float> seeded_depths;         // camera depths seeded before training starts
 };
 
@@ -190,7 +191,7 @@ void Mapper::HandleEvent(const odometry::KeyframeEvent& event) {
   current_segment_ = event.segment;
   if (TrainingKeyframe* known = FindKeyframe(segment, event.keyframe_id)) {
     // Announced twice: keep the first image.
-    UpdatePose(*known, event.world_from_cam, event.brightness);
+    UpdatePose(segment, *known, event.world_from_cam, event.brightness);
     RequestSeed(segment.id, known->id, event.points, SeedPass::kUpdate);
     return;
   }
@@ -235,7 +236,7 @@ void Mapper::HandleEvent(const odometry::WindowUpdateEvent& event) {
       ++stats_.unknown_keyframe_events;
       continue;
     }
-    UpdatePose(*keyframe, entry.world_from_cam, entry.brightness);
+    UpdatePose(*segment, *keyframe, entry.world_from_cam, entry.brightness);
     known.emplace_back(keyframe, &entry);
   }
   for (const auto& [keyframe, entry] : known) {
@@ -251,7 +252,7 @@ void Mapper::HandleEvent(const odometry::KeyframeFinalEvent& event) {
     ++stats_.unknown_keyframe_events;
     return;
   }
-  UpdatePose(*keyframe, event.world_from_cam, event.brightness);
+  UpdatePose(*segment, *keyframe, event.world_from_cam, event.brightness);
   RequestSeed(segment->id, keyframe->id, event.points, SeedPass::kFinal);
 }
 
@@ -285,10 +286,25 @@ Mapper::TrainingKeyframe* Mapper::FindKeyframe(Segment& segment, int keyframe_id
   return it == segment.keyframes.end() ? nullptr : &it->second;
 }
 
-void Mapper::UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam,
+void Mapper::UpdatePose(Segment& segment, TrainingKeyframe& keyframe, const SE3d& world_from_cam,
                         const odometry::FrameBrightness& brightness) {
-  // Only the training view moves: the Gaussians seeded from the keyframe stay where they
-  // are in the world, and training reconciles them with the refined poses.
+  // The training view moves, and with anchoring the Gaussians the keyframe seeded: by the
+  // world motion that takes the old camera pose to the new one.
+  if (options_.anchor_gaussians) {
+    const SE3d motion = world_from_cam * keyframe.world_from_cam.Inverse();
+    std::vector<std::int32_t> rows;
+    for (std::size_t i = 0; i < segment.hosts.size(); ++i) {
+      if (segment.hosts[i] == keyframe.id) rows.push_back(static_cast<std::int32_t>(i));
+    }
+    if (!rows.empty()) {
+      if (segment.trainer) {
+        segment.trainer->MoveGaussians(motion, rows);
+      } else {
+        splat::MoveRows(motion, rows, &segment.pending);
+      }
+      stats_.gaussians_moved += static_cast<int>(rows.size());
+    }
+  }
   keyframe.world_from_cam = world_from_cam;
   if (brightness.known) keyframe.brightness = brightness;
   ++stats_.pose_updates;
@@ -354,10 +370,11 @@ void Mapper::SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
     segment.seeded_depths.insert(segment.seeded_depths.end(), result.depths.begin(),
                                  result.depths.end());
   }
-  if (!result.gaussians.empty()) AddGaussians(segment, result.gaussians);
+  if (!result.gaussians.empty()) AddGaussians(segment, result.gaussians, keyframe.id);
 }
 
-void Mapper::AddGaussians(Segment& segment, const splat::Gaussians& gaussians) {
+void Mapper::AddGaussians(Segment& segment, const splat::Gaussians& gaussians, int host) {
+  segment.hosts.insert(segment.hosts.end(), static_cast<std::size_t>(gaussians.size()), host);
   if (segment.trainer) {
     segment.trainer->AddGaussians(gaussians);
   } else {
@@ -451,6 +468,15 @@ bool Mapper::TrainStep(int segment_id) {
   // are never read again, and only the shared 8-bit image stays.
   if (keyframe.schedule.PeekLevel() == 0) std::vector<ImageRgbF>().swap(keyframe.sub_levels);
 
+  if (step.densify.densified) {  // the hosts follow their rows through clone, split, prune
+    std::vector<std::int32_t> hosts(step.densify.origin.size());
+    for (std::size_t i = 0; i < hosts.size(); ++i) {
+      hosts[i] = segment->hosts[static_cast<std::size_t>(step.densify.origin[i])];
+    }
+    segment->hosts = std::move(hosts);
+  }
+  MGSO_CHECK(segment->hosts.size() == static_cast<std::size_t>(step.num_gaussians),
+             segment->hosts.size() << " host ids for " << step.num_gaussians << " Gaussians");
   segment->sampler.SetLoss(keyframe_id, step.loss);
   ++iterations_;
   ++stats_.iterations_per_level[static_cast<std::size_t>(level)];
@@ -497,6 +523,11 @@ int Mapper::output_segment() const {
 const splat::Gaussians& Mapper::Map(int segment) const {
   const Segment* found = FindSegment(segment);
   return found == nullptr ? empty_map_ : found->map();
+}
+
+std::vector<std::int32_t> Mapper::HostKeyframes(int segment) const {
+  const Segment* found = FindSegment(segment);
+  return found == nullptr ? std::vector<std::int32_t>{} : found->hosts;
 }
 
 const splat::Gaussians& Mapper::FinalMap() const { return Map(output_segment()); }

@@ -76,6 +76,7 @@ struct MapperStats {
   long long split = 0;
   long long pruned = 0;
   int pose_updates = 0;             // keyframe poses set by window updates and final events
+  int gaussians_moved = 0;          // rows moved with their host keyframe (anchor_gaussians)
   int unknown_keyframe_events = 0;  // updates for keyframes never announced (ignored)
   int output_segment = -1;
   int output_gaussians = 0;
@@ -132,6 +133,9 @@ class Mapper {
   const splat::Gaussians& FinalMap() const;
   // The map of a segment (empty for an unknown one).
   const splat::Gaussians& Map(int segment) const;
+  // The keyframe each row of Map(segment) is anchored to (the one that seeded it or its
+  // parent); empty for an unknown segment.
+  std::vector<std::int32_t> HostKeyframes(int segment) const;
   std::vector<int> segments() const;
   int current_segment() const { return current_segment_; }
   // A stored keyframe, if the segment holds it.
@@ -177,13 +181,13 @@ class Mapper {
   Segment* FindSegment(int segment);
   const Segment* FindSegment(int segment) const;
   TrainingKeyframe* FindKeyframe(Segment& segment, int keyframe_id);
-  void UpdatePose(TrainingKeyframe& keyframe, const SE3d& world_from_cam,
+  void UpdatePose(Segment& segment, TrainingKeyframe& keyframe, const SE3d& world_from_cam,
                   const odometry::FrameBrightness& brightness);
   splat::ColourAffine ExposureOf(const Segment& segment,
                                  const odometry::FrameBrightness& brightness) const;
   void SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
                     const std::vector<odometry::KeyframePoint>& points, SeedPass pass);
-  void AddGaussians(Segment& segment, const splat::Gaussians& gaussians);
+  void AddGaussians(Segment& segment, const splat::Gaussians& gaussians, int host);
   bool CanTrain(const Segment& segment) const;
   void EnsureTrainer(Segment& segment);
   float SceneExtent(const Segment& segment) const;

@@ -146,11 +146,18 @@ struct MapperOptions {
   //  - "off": every image taken as it is.
   // Measured in docs/mapping.md ("Exposure").
   std::string exposure = "auto";
+  // Every Gaussian is anchored to the keyframe that seeded it (clones and split children
+  // inherit it): when the window optimization or marginalization moves that keyframe, its
+  // Gaussians move with it by the same rigid motion (new · old⁻¹), so the map keeps up
+  // with the refined poses instead of training towards them. false: only the training
+  // views move.
+  bool anchor_gaussians = true;
 
   template <class V>
   void VisitFields(V&& v) {
     v("seed", seed);
     v("exposure", exposure);
+    v("anchor_gaussians", anchor_gaussians);
     v("seeding", seeding);
     v("pyramid", pyramid);
     v("sampling", sampling);

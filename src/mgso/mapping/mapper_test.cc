@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mgso/splat/gaussians.h"
 #include "mgso/util/error.h"
 #include "mgso/util/random.h"
 
@@ -270,7 +271,7 @@ TEST(Mapper, EachKeyframeFollowsThePyramidSchedule) {
   EXPECT_EQ(mapper.last_step().level, 2);
 }
 
-TEST(Mapper, PoseUpdatesMoveTheTrainingViewsNotTheGaussians) {
+TEST(Mapper, PoseUpdatesMoveTheTrainingViews) {
   MapperOptions options = TestOptions();
   options.pyramid.sub_level_uses = {};
   Mapper mapper(options, MapperTestCamera());
@@ -303,12 +304,70 @@ TEST(Mapper, PoseUpdatesMoveTheTrainingViewsNotTheGaussians) {
   EXPECT_TRUE(info->final);
   EXPECT_FALSE(mapper.KeyframeInfo(0, 2).has_value());
 
-  // Only training moved the Gaussians (by small steps), not the pose updates.
+  // Without anchoring only training moves the Gaussians (by small steps), not the pose
+  // updates.
+  options.anchor_gaussians = false;
   Mapper untrained(options, MapperTestCamera());
   untrained.Handle(Keyframe(1, 0, Pose(0.0)));
   untrained.Handle(update);
   untrained.Handle(final_event);
   EXPECT_EQ(untrained.Map(0).position, seeded_positions);
+  EXPECT_EQ(untrained.stats().gaussians_moved, 0);
+}
+
+// Anchored (the default): a keyframe's pose update moves the Gaussians it seeded by the same
+// rigid motion, new · old⁻¹, and leaves the other keyframes' alone.
+TEST(Mapper, PoseUpdatesMoveTheGaussiansOfTheirKeyframe) {
+  MapperOptions options = TestOptions();
+  Mapper mapper(options, MapperTestCamera());
+  mapper.Handle(Keyframe(1, 0, Pose(0.0)));
+  mapper.Handle(Keyframe(2, 0, Pose(0.4, 0.3)));
+  const splat::Gaussians before = mapper.Map(0);
+  const std::vector<std::int32_t> hosts = mapper.HostKeyframes(0);
+  ASSERT_EQ(static_cast<int>(hosts.size()), before.size());
+  const auto hosted_by = [&](int id) { return std::count(hosts.begin(), hosts.end(), id); };
+  ASSERT_GT(hosted_by(1), 0);
+  ASSERT_GT(hosted_by(2), 0);
+
+  const SE3d moved = Pose(0.45, 0.25);  // keyframe 2 refined by the window
+  odometry::WindowUpdateEvent update;
+  update.keyframes.push_back({2, moved, {}, {}});
+  mapper.Handle(update);
+  const SE3d motion = moved * Pose(0.4, 0.3).Inverse();
+  const splat::Gaussians& after = mapper.Map(0);
+  ASSERT_EQ(after.size(), before.size());
+  for (int i = 0; i < after.size(); ++i) {
+    const Vec3d p0(before.position[3 * i], before.position[3 * i + 1], before.position[3 * i + 2]);
+    const Vec3d p1(after.position[3 * i], after.position[3 * i + 1], after.position[3 * i + 2]);
+    const Vec3d expected = hosts[static_cast<std::size_t>(i)] == 2 ? motion * p0 : p0;
+    ASSERT_LT((p1 - expected).norm(), 1e-5) << "row " << i << " of keyframe " << hosts[i];
+  }
+  EXPECT_EQ(mapper.stats().gaussians_moved, hosted_by(2));
+  // Seen from the moved keyframe, its Gaussians are where they were from the old pose.
+  for (int i = 0; i < after.size(); ++i) {
+    if (hosts[static_cast<std::size_t>(i)] != 2) continue;
+    const Vec3d p0(before.position[3 * i], before.position[3 * i + 1], before.position[3 * i + 2]);
+    const Vec3d p1(after.position[3 * i], after.position[3 * i + 1], after.position[3 * i + 2]);
+    ASSERT_LT((moved.Inverse() * p1 - Pose(0.4, 0.3).Inverse() * p0).norm(), 1e-5);
+  }
+}
+
+// Clones and split children inherit their parent's host: the hosts stay one per row
+// through densification (every 20 iterations here) and name announced keyframes.
+TEST(Mapper, HostsFollowTheirRowsThroughDensification) {
+  MapperOptions options = TestOptions();
+  options.trainer.densification.interval = 20;
+  Mapper mapper(options, MapperTestCamera());
+  for (int id = 1; id <= 3; ++id) {
+    mapper.Handle(Keyframe(id, 0, Pose(0.2 * id, 0.05 * id)));
+    for (int i = 0; i < 25; ++i) ASSERT_TRUE(mapper.TrainStep());
+  }
+  ASSERT_GT(mapper.stats().densify_steps, 0);
+  ASSERT_GT(mapper.stats().cloned + mapper.stats().split, 0);
+  const std::vector<std::int32_t> hosts = mapper.HostKeyframes(0);
+  ASSERT_EQ(static_cast<int>(hosts.size()), mapper.Map(0).size());
+  for (const std::int32_t host : hosts) ASSERT_TRUE(host >= 1 && host <= 3) << host;
+  EXPECT_TRUE(mapper.HostKeyframes(7).empty());
 }
 
 TEST(Mapper, SegmentsKeepSeparateMapsAndTheLargestIsTheOutput) {

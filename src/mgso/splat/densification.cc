@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <numbers>
+#include <numeric>
 
 #include "mgso/util/error.h"
 #include "mgso/util/options.h"
@@ -305,6 +306,19 @@ DensifyResult Densifier::Step(int iteration, Gaussians* params, Adam* adam, floa
   return result;
 }
 
+namespace {
+
+// Keeps the entries with keep[i] != 0, in order.
+void KeepMarked(std::span<const std::uint8_t> keep, std::vector<std::int32_t>* values) {
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < values->size(); ++i) {
+    if (keep[i] != 0) (*values)[out++] = (*values)[i];
+  }
+  values->resize(out);
+}
+
+}  // namespace
+
 DensifyResult Densifier::DensifyAndPrune(int iteration, Gaussians* params, Adam* adam,
                                          float extent) {
   DensifyResult result;
@@ -332,6 +346,18 @@ DensifyResult Densifier::DensifyAndPrune(int iteration, Gaussians* params, Adam*
       if (grad >= split_threshold) split_rows.push_back(i);
     }
   }
+  // The rows' origins through the same operations: clones appended, split parents removed
+  // and their children appended parent by parent, then the pruned rows removed.
+  std::vector<std::int32_t>& origin = result.origin;
+  origin.resize(static_cast<std::size_t>(params->size()));
+  std::iota(origin.begin(), origin.end(), 0);
+  origin.insert(origin.end(), clone_rows.begin(), clone_rows.end());
+  std::vector<std::uint8_t> not_split(origin.size(), 1);
+  for (const std::int32_t parent : split_rows) not_split[static_cast<std::size_t>(parent)] = 0;
+  KeepMarked(not_split, &origin);
+  for (const std::int32_t parent : split_rows)
+    origin.insert(origin.end(), options_.split_count, parent);
+
   DuplicateGaussians(clone_rows, params, adam, &stats_);
   SplitGaussians(split_rows, options_.split_count, static_cast<float>(options_.split_scale_factor),
                  &rng_, params, adam, &stats_);
@@ -356,7 +382,11 @@ DensifyResult Densifier::DensifyAndPrune(int iteration, Gaussians* params, Adam*
     keep[static_cast<std::size_t>(i)] = prune ? 0 : 1;
     result.pruned += prune ? 1 : 0;
   }
-  if (result.pruned > 0) RemoveGaussians(keep, params, adam, &stats_);
+  if (result.pruned > 0) {
+    RemoveGaussians(keep, params, adam, &stats_);
+    KeepMarked(keep, &origin);
+  }
+  MGSO_CHECK(static_cast<int>(origin.size()) == params->size(), "row origins out of step");
   stats_.Reset(0);  // the next interval gathers afresh
   return result;
 }

@@ -141,6 +141,10 @@ struct DensifyResult {
   int cloned = 0;  // rows copied
   int split = 0;   // parents replaced (split · split_count children added)
   int pruned = 0;  // rows removed by the prune tests (not counting split parents)
+  // After a pass: for every row, the row before the pass it is (survivor) or came from
+  // (clone, split child), so that data kept beside the rows can follow them (the mapper's
+  // host keyframes). Empty when no pass ran.
+  std::vector<std::int32_t> origin;
 };
 
 class Densifier {

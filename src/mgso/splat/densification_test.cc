@@ -268,6 +268,8 @@ TEST(Densifier, ClonesSplitsAndPrunesInOnePass) {
   EXPECT_EQ(Id(params, 4), Id(params0, 1));
   ExpectZeroMoments(adam, 3);
   ExpectZeroMoments(adam, 4);
+  // Where each row came from: survivors 0 and 3, the clone of 0, two children of 1.
+  EXPECT_EQ(result.origin, (std::vector<std::int32_t>{0, 3, 0, 1, 1}));
 }
 
 TEST(Densifier, PrunesOversizedGaussiansOnlyAfterTheFirstReset) {

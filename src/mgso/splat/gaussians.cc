@@ -112,4 +112,23 @@ void Gaussians::Reserve(int n) {
   }
 }
 
+void MoveRows(const SE3d& motion, std::span<const std::int32_t> rows, Gaussians* gaussians) {
+  MGSO_CHECK(gaussians != nullptr, "no Gaussians");
+  const Mat3d r = motion.rotation().matrix();
+  const Vec3d t = motion.translation();
+  const Eigen::Quaterniond q_r = motion.rotation().unit_quaternion();
+  for (const std::int32_t row : rows) {
+    MGSO_CHECK(row >= 0 && row < gaussians->size(), "row " << row << " out of range");
+    float* p = gaussians->position.data() + 3 * static_cast<std::ptrdiff_t>(row);
+    const Vec3d moved = r * Vec3d(p[0], p[1], p[2]) + t;
+    for (int k = 0; k < 3; ++k) p[k] = static_cast<float>(moved[k]);
+    float* q = gaussians->rotation.data() + 4 * static_cast<std::ptrdiff_t>(row);  // w, x, y, z
+    const Eigen::Quaterniond turned = q_r * Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+    q[0] = static_cast<float>(turned.w());
+    q[1] = static_cast<float>(turned.x());
+    q[2] = static_cast<float>(turned.y());
+    q[3] = static_cast<float>(turned.z());
+  }
+}
+
 }  // namespace mgso::splat

@@ -15,6 +15,8 @@
 #include <span>
 #include <vector>
 
+#include "mgso/geometry/se3.h"
+
 namespace mgso::splat {
 
 inline constexpr float kShC0 = 0.28209479177387814f;
@@ -57,5 +59,11 @@ struct Gaussians {
   void Compact(std::span<const std::uint8_t> keep);
   void Reserve(int n);
 };
+
+// Applies a rigid motion of the world to the listed rows: position p → R p + t, rotation
+// q → q_R ⊗ q (so the covariance becomes R Σ Rᵀ); scales, opacity and colour unchanged (RGB
+// and degree-0 SH do not depend on the view direction; higher SH bands are left as they
+// are). For Gaussians that follow the keyframe they were seeded from when its pose changes.
+void MoveRows(const SE3d& motion, std::span<const std::int32_t> rows, Gaussians* gaussians);
 
 }  // namespace mgso::splat

@@ -58,6 +58,10 @@ class Trainer {
 
   // New Gaussians (e.g. from a new keyframe) with zero optimizer state.
   void AddGaussians(const Gaussians& more);
+  // Moves the listed rows rigidly (splat::MoveRows); the optimizer's state stays.
+  void MoveGaussians(const SE3d& motion, std::span<const std::int32_t> rows) {
+    MoveRows(motion, rows, &gaussians_);
+  }
 
   const Gaussians& gaussians() const { return gaussians_; }
   int iteration() const { return iteration_; }

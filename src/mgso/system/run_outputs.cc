@@ -79,6 +79,8 @@ void AddRunMetrics(const SlamRunResult& result, const SlamRunOptions& options,
                            {"cloned", ms.cloned},
                            {"split", ms.split},
                            {"pruned", ms.pruned},
+                           {"pose_updates", ms.pose_updates},
+                           {"gaussians_moved", ms.gaussians_moved},
                            {"iterations_per_level", ms.iterations_per_level}};
   (*metrics)["timing"] = {{"odometry", system::TimingJson(result.odometry_timing)},
                           {"mapping", system::TimingJson(result.mapper_timing)}};
