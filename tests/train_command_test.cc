@@ -73,6 +73,32 @@ TEST_F(TrainCommand, WritesEveryOutputAndImproves) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
 }
 
+// A DSO sequence whose exposure time changes: with exposure auto (the exposure times in
+// times.txt) every view trains and is evaluated through its gain, so the map holds one
+// exposure's colours; off, it averages the exposures and renders every frame at the wrong
+// brightness.
+TEST(TrainCommandExposure, ExposureTimesTrainOneExposuresColours) {
+  ScopedTempDir dir;
+  const auto seq = dir.path() / "seq";
+  const auto made = RunMgso({"synth", seq.string(), "--frames", "40", "--width", "160", "--height",
+                             "120", "--format", "dso", "--exposure-changes"});
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  auto train = [&](const std::string& exposure) {
+    const auto out = dir.path() / exposure;
+    const auto result =
+        RunMgso({"train", seq.string(), "--output", out.string(), "--iterations", "400", "--set",
+                 "init_points=4000", "--set", "exposure=" + exposure});
+    EXPECT_EQ(result.exit_code, 0) << result.output;
+    return nlohmann::json::parse(io::ReadTextFile(out / "metrics.json"));
+  };
+  const nlohmann::json times = train("auto");
+  const nlohmann::json off = train("off");
+  EXPECT_EQ(times["exposure"], "times");
+  EXPECT_EQ(off["exposure"], "off");
+  EXPECT_GT(times["psnr"].get<double>(), off["psnr"].get<double>() + 2.0)  // 44.0 vs 40.3
+      << times.dump(2) << off.dump(2);
+}
+
 // The bar: at least 30 dB held out at 320×240 within 3,000 iterations, rising along
 // the run. 500 iterations suffice (measured: 36.5 dB at 300 on 120 frames; docs/splat.md).
 TEST(TrainCommandQuality, ThirtyDecibelsAt320x240AndRising) {

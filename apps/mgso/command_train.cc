@@ -67,6 +67,8 @@ nlohmann::json Metrics(const TrainArgs& args, const system::TrainConfig& config,
       config.iterations > 0 ? 1e3 * result.train_s / config.iterations : 0.0;
   metrics["final_loss"] = result.final_loss;
   metrics["scene_extent"] = result.scene_extent;
+  // "times": trained and evaluated at each frame's recorded exposure (option exposure).
+  metrics["exposure"] = result.exposure_times ? "times" : "off";
   if (!result.history.empty()) {
     metrics["psnr"] = result.history.back().quality.psnr;
     metrics["ssim"] = result.history.back().quality.ssim;

@@ -488,20 +488,24 @@ TEST(Mapper, SameEventsAndSeedGiveTheSameRun) {
   EXPECT_NE(a.keyframes, c.keyframes);
 }
 
+// The same keyframe draws, map sizes and trained map, bit for bit.
+void ExpectSameRun(const MapperRun& a, const MapperRun& b) {
+  EXPECT_EQ(a.keyframes, b.keyframes);
+  EXPECT_EQ(a.sizes, b.sizes);
+  ASSERT_EQ(a.trained.size(), b.trained.size());
+  EXPECT_EQ(a.trained.position, b.trained.position);
+  EXPECT_EQ(a.trained.log_scale, b.trained.log_scale);
+  EXPECT_EQ(a.trained.rotation, b.trained.rotation);
+  EXPECT_EQ(a.trained.opacity_logit, b.trained.opacity_logit);
+  EXPECT_EQ(a.trained.color, b.trained.color);
+}
+
 TEST(Mapper, SameEventsAndSeedGiveTheSameTrainedMap) {
   // Bit for bit, with seeding interleaved with training and densification inside the run
   // (splat::Adam uses the exact square root, so nothing depends on heap addresses).
   for (const bool interleaved : {false, true}) {
-    const MapperRun a = RunMapper(5, interleaved ? 20 : 1000000, interleaved);
-    const MapperRun b = RunMapper(5, interleaved ? 20 : 1000000, interleaved);
-    EXPECT_EQ(a.keyframes, b.keyframes);
-    EXPECT_EQ(a.sizes, b.sizes);
-    ASSERT_EQ(a.trained.size(), b.trained.size());
-    EXPECT_EQ(a.trained.position, b.trained.position);
-    EXPECT_EQ(a.trained.log_scale, b.trained.log_scale);
-    EXPECT_EQ(a.trained.rotation, b.trained.rotation);
-    EXPECT_EQ(a.trained.opacity_logit, b.trained.opacity_logit);
-    EXPECT_EQ(a.trained.color, b.trained.color);
+    ExpectSameRun(RunMapper(5, interleaved ? 20 : 1000000, interleaved),
+                  RunMapper(5, interleaved ? 20 : 1000000, interleaved));
   }
 }
 
@@ -509,15 +513,7 @@ TEST(Mapper, SameEventsAndSeedGiveTheSameTrainedMap) {
 // the same map as one thread, bit for bit: every parallel stage writes disjoint outputs or
 // reduces in a fixed order. Also covers a segment's trainer created after the switch.
 TEST(Mapper, IdleHelperThreadsTrainTheSameMapAsOneThread) {
-  const MapperRun one = RunMapper(5, 20, true, 1);
-  const MapperRun helpers = RunMapper(5, 20, true, 3, "idle");
-  EXPECT_EQ(one.keyframes, helpers.keyframes);
-  EXPECT_EQ(one.sizes, helpers.sizes);
-  ASSERT_EQ(one.trained.size(), helpers.trained.size());
-  EXPECT_EQ(one.trained.position, helpers.trained.position);
-  EXPECT_EQ(one.trained.log_scale, helpers.trained.log_scale);
-  EXPECT_EQ(one.trained.opacity_logit, helpers.trained.opacity_logit);
-  EXPECT_EQ(one.trained.color, helpers.trained.color);
+  ExpectSameRun(RunMapper(5, 20, true, 1), RunMapper(5, 20, true, 3, "idle"));
 }
 
 TEST(Mapper, BadKeyframesAndCamerasAreInputErrors) {

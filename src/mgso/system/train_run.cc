@@ -48,6 +48,7 @@ PosedImages LoadPosedImages(io::Dataset& dataset, const TrainConfig& config,
     image.view.camera = camera;
     image.view.cam_from_world = frame.world_from_cam->Inverse();
     image.rgb = DownscaleRgb(undistorter.Undistort(frame.rgb), factor);
+    image.exposure_ms = frame.exposure_ms;
     const bool held_out = config.eval_every > 0 && frame.index % config.eval_every == 0;
     if (held_out) {
       images.test.push_back(std::move(image));
@@ -96,6 +97,9 @@ splat::Gaussians InitializeFromDepth(io::Dataset& dataset, const TrainConfig& co
     const io::Frame frame = dataset.ReadFrame(index);
     const ImageRgb8 rgb = undistorter.Undistort(frame.rgb);
     const SE3d world_from_cam = *frame.world_from_cam;
+    // The map holds the reference exposure's colours (SetExposureGains): c / gain.
+    const float to_reference =
+        1.0f / (255.0f * images.train[static_cast<std::size_t>(k)].exposure.gain);
     int added = 0;
     for (int attempt = 0; attempt < 20 * per_view && added < per_view; ++attempt) {
       const int x = static_cast<int>(rng.Below(static_cast<std::uint64_t>(camera.width)));
@@ -109,7 +113,8 @@ splat::Gaussians InitializeFromDepth(io::Dataset& dataset, const TrainConfig& co
       if (!(z > 0.0f) || !std::isfinite(z)) continue;
       positions.push_back(
           (world_from_cam * camera.Unproject(Vec2d(x, y), double{z})).cast<float>());
-      colors.emplace_back(rgb(x, y, 0) / 255.0f, rgb(x, y, 1) / 255.0f, rgb(x, y, 2) / 255.0f);
+      colors.emplace_back(rgb(x, y, 0) * to_reference, rgb(x, y, 1) * to_reference,
+                          rgb(x, y, 2) * to_reference);
       ++added;
     }
   }
@@ -211,6 +216,7 @@ void TrainConfig::Validate() const {
   Require(init == "depth" || init == "random" || init.ends_with(".ply"), "init",
           "must be depth, random or a .ply file");
   Require(init_points >= 1, "init_points", "must be at least 1");
+  Require(exposure == "auto" || exposure == "off", "exposure", "must be auto or off");
   Require(init_views >= 1, "init_views", "must be at least 1");
   const double inverse = 1.0 / scale;
   Require(scale > 0.0 && scale <= 1.0 && std::abs(inverse - std::round(inverse)) < 1e-6, "scale",
@@ -249,8 +255,26 @@ float SceneExtent(const std::vector<PosedImage>& images) {
 }
 
 ImageRgb8 RenderToImage(splat::Renderer& renderer, const splat::Gaussians& gaussians,
-                        const splat::View& view) {
-  return eval::QuantizeRender(renderer.Render(gaussians, view));
+                        const PosedImage& image) {
+  return eval::QuantizeRender(renderer.Render(gaussians, image.view), image.exposure);
+}
+
+// With exposure "auto" and an exposure time on every view: each view's gain relative to the
+// first training view's. Returns whether the gains were set.
+bool SetExposureGains(const TrainConfig& config, PosedImages* images) {
+  if (config.exposure != "auto") return false;
+  for (const auto* list : {&images->train, &images->test}) {
+    for (const PosedImage& image : *list) {
+      if (!image.exposure_ms || !(*image.exposure_ms > 0.0)) return false;
+    }
+  }
+  const double reference = *images->train.front().exposure_ms;
+  for (auto* list : {&images->train, &images->test}) {
+    for (PosedImage& image : *list) {
+      image.exposure.gain = static_cast<float>(*image.exposure_ms / reference);
+    }
+  }
+  return true;
 }
 
 ImageQuality EvaluateViews(splat::Renderer& renderer, const splat::Gaussians& gaussians,
@@ -258,7 +282,7 @@ ImageQuality EvaluateViews(splat::Renderer& renderer, const splat::Gaussians& ga
   ImageQuality quality;
   if (images.empty()) return quality;
   for (const PosedImage& image : images) {
-    const std::vector<float> rendered = ToFloat(RenderToImage(renderer, gaussians, image.view));
+    const std::vector<float> rendered = ToFloat(RenderToImage(renderer, gaussians, image));
     const std::vector<float> truth = ToFloat(image.rgb);
     quality.psnr += splat::Psnr(rendered.data(), truth.data(), static_cast<int>(truth.size()));
     quality.ssim +=
@@ -276,7 +300,8 @@ TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
   const Undistorter undistorter(
       info.calibration.input, info.calibration.output, {},
       info.calibration_source.empty() ? info.path.string() : info.calibration_source);
-  const PosedImages images = LoadPosedImages(dataset, config, undistorter);
+  PosedImages images = LoadPosedImages(dataset, config, undistorter);
+  const bool exposure_times = SetExposureGains(config, &images);
   const float extent = SceneExtent(images.train);
   spdlog::info("train: {} training and {} held-out views at {}x{}, scene extent {:.3f}",
                images.train.size(), images.test.size(), images.train[0].view.camera.width,
@@ -298,6 +323,7 @@ TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
   result.height = images.train[0].view.camera.height;
   result.initial_gaussians = initial.size();
   result.scene_extent = extent;
+  result.exposure_times = exposure_times;
 
   splat::TrainerOptions trainer_options = config.trainer;
   splat::DensificationOptions& densification = trainer_options.densification;
@@ -318,8 +344,9 @@ TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
   double train_s = 0.0;
   for (int it = 1; it <= config.iterations; ++it) {
     const int v = schedule.Next();
-    const splat::TrainStepStats stats = trainer.Step(images.train[static_cast<std::size_t>(v)].view,
-                                                     targets[static_cast<std::size_t>(v)].data());
+    const PosedImage& image = images.train[static_cast<std::size_t>(v)];
+    const splat::TrainStepStats stats = trainer.Step(
+        image.view, targets[static_cast<std::size_t>(v)].data(), nullptr, image.exposure);
     result.final_loss = stats.loss;
     if (next_evaluation < evaluate_at.size() && it == evaluate_at[next_evaluation]) {
       train_s += train_watch.ElapsedSeconds();
@@ -345,8 +372,7 @@ TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
   const std::vector<PosedImage>& shown = images.test.empty() ? images.train : images.test;
   for (int k = 0; k < std::min<int>(config.renders, static_cast<int>(shown.size())); ++k) {
     const PosedImage& image = shown[static_cast<std::size_t>(k)];
-    result.renders.emplace_back(RenderToImage(evaluator, trainer.gaussians(), image.view),
-                                image.rgb);
+    result.renders.emplace_back(RenderToImage(evaluator, trainer.gaussians(), image), image.rgb);
     result.render_indices.push_back(image.index);
   }
   result.gaussians = trainer.gaussians();

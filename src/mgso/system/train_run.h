@@ -4,6 +4,7 @@
 // the dataset's depth, a point cloud / 3DGS map, or at random, then `iterations` training
 // steps, with the held-out PSNR/SSIM measured along the way.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,11 @@ struct TrainConfig {
   int first_frame = 0;
   int last_frame = -1;  // exclusive; −1: all
   int frame_step = 1;
+  // "auto": when every posed frame has an exposure time (DSO times.txt), each view trains
+  // and is evaluated through the gain t_i / t_ref, t_ref the first training view's, so the
+  // map holds that exposure's colours (as the mapper's mapping.exposure "times"); "off":
+  // every image as it is.
+  std::string exposure = "auto";
 
   template <class V>
   void VisitFields(V&& v) {
@@ -54,6 +60,7 @@ struct TrainConfig {
     v("first_frame", first_frame);
     v("last_frame", last_frame);
     v("frame_step", frame_step);
+    v("exposure", exposure);
     v("dataset", dataset);
     v("splat", trainer);
     v("gaussians", gaussians);
@@ -67,6 +74,8 @@ struct PosedImage {
   double timestamp = 0.0;
   splat::View view;
   ImageRgb8 rgb;
+  std::optional<double> exposure_ms;  // the frame's, when the dataset records it
+  splat::ColourAffine exposure;       // applied to the map's render to compare with rgb
 };
 
 struct ImageQuality {
@@ -89,7 +98,8 @@ struct TrainRunResult {
   int height = 0;
   int initial_gaussians = 0;
   float scene_extent = 0.0f;
-  double train_s = 0.0;  // training steps only (no loading, no evaluation)
+  bool exposure_times = false;  // the views were trained and evaluated at their exposure
+  double train_s = 0.0;         // training steps only (no loading, no evaluation)
   double final_loss = 0.0;
   TimingStats timing;
   // The first `renders` held-out views: render (clamped, 8-bit) and ground truth.

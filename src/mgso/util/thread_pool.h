@@ -18,8 +18,9 @@ namespace mgso {
 
 class ThreadPool {
  public:
-  // num_threads <= 0 means one per hardware thread. With 1 everything runs inline, and so
-  // under ThreadSanitizer whatever the size (it cannot see into oneTBB's joins).
+  // num_threads <= 0 means one per hardware thread. With 1 everything runs inline, and so do
+  // the oneTBB pools under ThreadSanitizer whatever their size (it cannot see into oneTBB's
+  // joins); pools with their own workers keep them there (plain threads, which it sees).
   //
   // worker_priority: a scheduling class of thread_priority.h. "normal" uses oneTBB's workers;
   // any other starts num_threads − 1 threads of this pool's own at that class (the calling
