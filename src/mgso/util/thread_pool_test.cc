@@ -58,9 +58,10 @@ TEST(ThreadPool, ChunkedReductionIsBitwiseRepeatable) {
 
 TEST(ThreadPool, ExceptionsPropagate) {
   ThreadPool pool(2);
+  // Whatever the chunks (under ThreadSanitizer oneTBB pools run [0, 100) in one call).
   EXPECT_THROW(pool.ParallelFor(0, 100, 1,
-                                [](int b, int) {
-                                  if (b == 50) throw std::runtime_error("boom");
+                                [](int b, int e) {
+                                  if (b <= 50 && 50 < e) throw std::runtime_error("boom");
                                 }),
                std::runtime_error);
 }
