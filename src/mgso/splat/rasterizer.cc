@@ -545,12 +545,6 @@ Rasterizer::Rasterizer(RasterOptions options)
 
 Rasterizer::~Rasterizer() = default;
 
-void Rasterizer::SetNumThreads(int n, std::string_view worker_priority) {
-  options_.num_threads = n;
-  own_pool_ = std::make_unique<ThreadPool>(n, worker_priority);
-  pool_ = own_pool_.get();
-}
-
 void Rasterizer::UsePool(ThreadPool* pool) {
   MGSO_CHECK(pool != nullptr, "no pool");
   options_.num_threads = pool->num_threads();

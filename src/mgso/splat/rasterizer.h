@@ -71,12 +71,9 @@ class Rasterizer {
   // The binning of the last Forward (tile lists, instance counts).
   const TileBinning& binning() const { return binning_; }
   int num_threads() const { return pool_->num_threads(); }
-  // A new pool of n threads (0: one per hardware thread), e.g. all cores once a stream ends;
-  // worker_priority as ThreadPool's.
-  void SetNumThreads(int n, std::string_view worker_priority = "normal");
   // Runs on another component's pool from now on (not owned: it must outlive this object or
-  // last until the next UsePool or SetNumThreads), so that a renderer's stages share one
-  // set of threads.
+  // last until the next UsePool), so that a renderer's stages share one set of threads
+  // (Renderer::SetNumThreads replaces both).
   void UsePool(ThreadPool* pool);
 
   // Per depth rank: what the tile loops read, in one cache line.
