@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #include "mgso/splat/covariance.h"
 #include "mgso/splat/spherical_harmonics.h"
@@ -227,18 +228,30 @@ std::array<Lane<T, L>, 3> CameraPointLanes(const ProjectionCamera<T>& camera,
   return c;
 }
 
-// R(q/‖q‖) as nine lanes, row-major (QuaternionToRotation per lane).
+// 1/‖q‖ per lane, 0 for the zero quaternion (NormalizeQuaternion's rule).
 template <typename T, int L>
-std::array<Lane<T, L>, 9> RotationLanes(const std::array<Lane<T, L>, 4>& q_raw) {
+Lane<T, L> InverseNormLanes(const std::array<Lane<T, L>, 4>& q_raw) {
   const Lane<T, L> norm2 =
       q_raw[0].square() + q_raw[1].square() + q_raw[2].square() + q_raw[3].square();
-  const Lane<T, L> inv_norm = (norm2 > T(0)).select(norm2.sqrt().inverse(), T(0));
-  const Lane<T, L> w = q_raw[0] * inv_norm, x = q_raw[1] * inv_norm, y = q_raw[2] * inv_norm,
-                   z = q_raw[3] * inv_norm;
+  return (norm2 > T(0)).select(norm2.sqrt().inverse(), T(0));
+}
+
+// R(q̄) of unit quaternions as nine lanes, row-major (QuaternionToRotation per lane).
+template <typename T, int L>
+std::array<Lane<T, L>, 9> UnitRotationLanes(const std::array<Lane<T, L>, 4>& q) {
+  const Lane<T, L>&w = q[0], &x = q[1], &y = q[2], &z = q[3];
   return {
       T(1) - T(2) * (y * y + z * z), T(2) * (x * y - w * z),        T(2) * (x * z + w * y),
       T(2) * (x * y + w * z),        T(1) - T(2) * (x * x + z * z), T(2) * (y * z - w * x),
       T(2) * (x * z - w * y),        T(2) * (y * z + w * x),        T(1) - T(2) * (x * x + y * y)};
+}
+
+// R(q/‖q‖) as nine lanes, row-major.
+template <typename T, int L>
+std::array<Lane<T, L>, 9> RotationLanes(const std::array<Lane<T, L>, 4>& q_raw) {
+  const Lane<T, L> inv_norm = InverseNormLanes(q_raw);
+  return UnitRotationLanes<T, L>(
+      {q_raw[0] * inv_norm, q_raw[1] * inv_norm, q_raw[2] * inv_norm, q_raw[3] * inv_norm});
 }
 
 // (a, b, c) of Σ₂ = F Fᵀ + dilation·I with F = J W R S, J at the clamped ray.
@@ -344,6 +357,184 @@ void ProjectLanes(const ProjectionCamera<T>& camera, const ProjectionOptions& op
                  out->mean2d[1] + out->radius[1] >= T(0) &&
                  out->mean2d[1] - out->radius[1] <= T(camera.height - 1);
   if (out->visible.any()) out->rgb = ColorLanes(camera, sh_degree, g);
+}
+
+// ---------------------------------------------------------------------------------------
+// The VJP on L Gaussians at once, for SH degree 0 (RGB colour: the mapper's and `mgso
+// train`'s default; higher degrees run ProjectGaussianVjp row by row). The chain of
+// ProjectGaussianVjp written out entry by entry, symmetric matrices as their six unique
+// entries (xx, xy, xz, yy, yz, zz) and the zeros of J skipped; equal to it up to float
+// rounding (tested against the double kernel).
+
+template <typename T, int L>
+struct ProjectedGradLanes {
+  std::array<Lane<T, L>, 2> mean2d;
+  std::array<Lane<T, L>, 3> conic;
+  Lane<T, L> opacity;
+  std::array<Lane<T, L>, 3> rgb;
+  Lane<T, L> depth;
+};
+
+template <typename T, int L>
+struct ParamGradLanes {
+  std::array<Lane<T, L>, 3> position;
+  std::array<Lane<T, L>, 3> log_scale;
+  std::array<Lane<T, L>, 4> rotation;
+  Lane<T, L> opacity_logit;
+  std::array<Lane<T, L>, 3> color;
+};
+
+// Index of entry (i, j) of a symmetric 3×3 among (xx, xy, xz, yy, yz, zz).
+constexpr int Sym3(int i, int j) {
+  if (i > j) std::swap(i, j);
+  return i == 0 ? j : (i == 1 ? 2 + j : 5);
+}
+
+template <typename T, int L>
+using Sym3Lanes = std::array<Lane<T, L>, 6>;
+
+// W A Wᵀ of a symmetric A (W the camera rotation); with W transposed, Wᵀ A W.
+template <typename T, int L>
+Sym3Lanes<T, L> RotateSym3(const Mat3<T>& w, const Sym3Lanes<T, L>& a, bool transposed) {
+  const auto wv = [&](int i, int j) { return transposed ? w(j, i) : w(i, j); };
+  std::array<Lane<T, L>, 9> wa;  // (W A)_ik
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      wa[3 * i + k] =
+          wv(i, 0) * a[Sym3(0, k)] + wv(i, 1) * a[Sym3(1, k)] + wv(i, 2) * a[Sym3(2, k)];
+    }
+  }
+  Sym3Lanes<T, L> out;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) {
+      out[Sym3(i, j)] = wa[3 * i] * wv(j, 0) + wa[3 * i + 1] * wv(j, 1) + wa[3 * i + 2] * wv(j, 2);
+    }
+  }
+  return out;
+}
+
+template <typename T, int L>
+void ProjectLanesVjp(const ProjectionCamera<T>& camera, const ProjectionOptions& options,
+                     const GaussianLanes<T, L>& g, const ProjectedGradLanes<T, L>& v,
+                     ParamGradLanes<T, L>* out) {
+  using A = Lane<T, L>;
+  // ô ← o, and f_dc ← rgb = max(0, 0.5 + C0 f_dc).
+  const A opacity = (T(1) + (-g.opacity_logit).exp()).inverse();
+  out->opacity_logit = opacity * (T(1) - opacity) * v.opacity;
+  for (int ch = 0; ch < 3; ++ch) {
+    out->color[ch] =
+        (T(0.5) + T(kShC0) * g.color[ch] < T(0)).select(A::Zero(), T(kShC0) * v.rgb[ch]);
+  }
+
+  // Forward intermediates: q̄, R, s, M = R S, Σ = M Mᵀ, c, Σ_c = W Σ Wᵀ, J, Σ₂, conic.
+  const A inv_norm = InverseNormLanes(g.rotation);
+  const std::array<A, 4> q = {g.rotation[0] * inv_norm, g.rotation[1] * inv_norm,
+                              g.rotation[2] * inv_norm, g.rotation[3] * inv_norm};
+  const std::array<A, 9> r = UnitRotationLanes<T, L>(q);
+  const std::array<A, 3> scale = {g.log_scale[0].exp(), g.log_scale[1].exp(), g.log_scale[2].exp()};
+  std::array<A, 9> m;
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) m[3 * i + k] = r[3 * i + k] * scale[k];
+  }
+  Sym3Lanes<T, L> cov;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i; j < 3; ++j) {
+      cov[Sym3(i, j)] =
+          m[3 * i] * m[3 * j] + m[3 * i + 1] * m[3 * j + 1] + m[3 * i + 2] * m[3 * j + 2];
+    }
+  }
+  const Sym3Lanes<T, L> cov_cam = RotateSym3(camera.rotation, cov, /*transposed=*/false);
+  const std::array<A, 3> c = CameraPointLanes(camera, g.position);
+  const A rz = c[2].inverse();
+  const A rz2 = rz * rz;
+  const A rz3 = rz2 * rz;
+  const A ratio_x = c[0] * rz, ratio_y = c[1] * rz;
+  const auto clamped_x = ratio_x < -camera.clamp_x || ratio_x > camera.clamp_x;
+  const auto clamped_y = ratio_y < -camera.clamp_y || ratio_y > camera.clamp_y;
+  const A x_ray = c[2] * ratio_x.max(-camera.clamp_x).min(camera.clamp_x);
+  const A y_ray = c[2] * ratio_y.max(-camera.clamp_y).min(camera.clamp_y);
+  const T fx = camera.fx, fy = camera.fy;
+  // J = [[j00, 0, j02], [0, j11, j12]].
+  const A j00 = fx * rz, j11 = fy * rz;
+  const A j02 = -fx * x_ray * rz2, j12 = -fy * y_ray * rz2;
+  // J Σ_c, rows 0 and 1.
+  std::array<A, 3> jc0, jc1;
+  for (int k = 0; k < 3; ++k) {
+    jc0[k] = j00 * cov_cam[Sym3(0, k)] + j02 * cov_cam[Sym3(2, k)];
+    jc1[k] = j11 * cov_cam[Sym3(1, k)] + j12 * cov_cam[Sym3(2, k)];
+  }
+  const A s00 = jc0[0] * j00 + jc0[2] * j02 + T(options.dilation);
+  const A s01 = jc0[1] * j11 + jc0[2] * j12;
+  const A s11 = jc1[1] * j11 + jc1[2] * j12 + T(options.dilation);
+  const A det = s00 * s11 - s01.square();
+  const auto invertible = det > T(0) && det < std::numeric_limits<T>::infinity();
+  const A inv_det = invertible.select(det.inverse(), A::Zero());  // culled: no conic gradient
+  const A qa = s11 * inv_det, qb = -s01 * inv_det, qc = s00 * inv_det;
+
+  // Σ₂ ← conic: V = −Q Ĝ Q, Ĝ = [[g_A, g_B/2], [g_B/2, g_C]] (CovarianceToConicVjp).
+  const A half_gb = T(0.5) * v.conic[1];
+  const A t00 = qa * v.conic[0] + qb * half_gb, t01 = qa * half_gb + qb * v.conic[2];
+  const A t10 = qb * v.conic[0] + qc * half_gb, t11 = qb * half_gb + qc * v.conic[2];
+  const A v00 = -(t00 * qa + t01 * qb);
+  const A v01 = -(t00 * qb + t01 * qc);
+  const A v11 = -(t10 * qb + t11 * qc);
+
+  // c, Σ_c ← (u, v), Σ₂ (PerspectiveProjectVjp): ∂L/∂Σ_c = Jᵀ V J, ∂L/∂J = 2 V J Σ_c.
+  const A vj00 = v00 * j00, vj01 = v01 * j11, vj02 = v00 * j02 + v01 * j12;
+  const A vj10 = v01 * j00, vj11 = v11 * j11, vj12 = v01 * j02 + v11 * j12;
+  Sym3Lanes<T, L> v_cov_cam;
+  v_cov_cam[Sym3(0, 0)] = j00 * vj00;
+  v_cov_cam[Sym3(0, 1)] = j00 * vj01;
+  v_cov_cam[Sym3(0, 2)] = j00 * vj02;
+  v_cov_cam[Sym3(1, 1)] = j11 * vj11;
+  v_cov_cam[Sym3(1, 2)] = j11 * vj12;
+  v_cov_cam[Sym3(2, 2)] = j02 * vj02 + j12 * vj12;
+  const auto vjc = [&](const A& a0, const A& a1, const A& a2, int k) {
+    return T(2) * (a0 * cov_cam[Sym3(0, k)] + a1 * cov_cam[Sym3(1, k)] + a2 * cov_cam[Sym3(2, k)]);
+  };
+  const A v_j00 = vjc(vj00, vj01, vj02, 0), v_j02 = vjc(vj00, vj01, vj02, 2);
+  const A v_j11 = vjc(vj10, vj11, vj12, 1), v_j12 = vjc(vj10, vj11, vj12, 2);
+  const A& gu = v.mean2d[0];
+  const A& gv = v.mean2d[1];
+  std::array<A, 3> v_p;
+  v_p[0] = fx * rz * gu + clamped_x.select(A::Zero(), -fx * rz2 * v_j02);
+  v_p[1] = fy * rz * gv + clamped_y.select(A::Zero(), -fy * rz2 * v_j12);
+  v_p[2] = -(fx * c[0] * gu + fy * c[1] * gv) * rz2 - fx * rz2 * v_j00 - fy * rz2 * v_j11 +
+           clamped_x.select(fx * x_ray * rz3 * v_j02, T(2) * fx * c[0] * rz3 * v_j02) +
+           clamped_y.select(fy * y_ray * rz3 * v_j12, T(2) * fy * c[1] * rz3 * v_j12) + v.depth;
+  // μ ← c: Wᵀ ∂L/∂c.
+  const Mat3<T>& w = camera.rotation;
+  for (int k = 0; k < 3; ++k)
+    out->position[k] = w(0, k) * v_p[0] + w(1, k) * v_p[1] + w(2, k) * v_p[2];
+
+  // Σ ← Σ_c: Wᵀ V_c W; then q, ŝ ← Σ (QuatScaleToCovarianceVjp): ∂L/∂M = 2 V M,
+  // ∂L/∂R = ∂L/∂M S, ∂L/∂s_k = Σ_i R_ik (∂L/∂M)_ik.
+  const Sym3Lanes<T, L> v_cov = RotateSym3(w, v_cov_cam, /*transposed=*/true);
+  std::array<A, 9> v_r;
+  std::array<A, 3> v_s = {A::Zero(), A::Zero(), A::Zero()};
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const A v_m = T(2) * (v_cov[Sym3(i, 0)] * m[k] + v_cov[Sym3(i, 1)] * m[3 + k] +
+                            v_cov[Sym3(i, 2)] * m[6 + k]);
+      v_r[3 * i + k] = v_m * scale[k];
+      v_s[k] += r[3 * i + k] * v_m;
+    }
+  }
+  for (int k = 0; k < 3; ++k) out->log_scale[k] = scale[k] * v_s[k];
+  // q̄ ← R (QuaternionToRotationVjp), then q ← q̄ (NormalizeQuaternionVjp).
+  const auto vr = [&](int i, int j) -> const A& { return v_r[3 * i + j]; };
+  const A &qw = q[0], &qx = q[1], &qy = q[2], &qz = q[3];
+  std::array<A, 4> v_q;
+  v_q[0] =
+      T(2) * (qx * (vr(2, 1) - vr(1, 2)) + qy * (vr(0, 2) - vr(2, 0)) + qz * (vr(1, 0) - vr(0, 1)));
+  v_q[1] = T(2) * (T(-2) * qx * (vr(1, 1) + vr(2, 2)) + qy * (vr(0, 1) + vr(1, 0)) +
+                   qz * (vr(0, 2) + vr(2, 0)) + qw * (vr(2, 1) - vr(1, 2)));
+  v_q[2] = T(2) * (qx * (vr(0, 1) + vr(1, 0)) - T(2) * qy * (vr(0, 0) + vr(2, 2)) +
+                   qz * (vr(1, 2) + vr(2, 1)) + qw * (vr(0, 2) - vr(2, 0)));
+  v_q[3] = T(2) * (qx * (vr(0, 2) + vr(2, 0)) + qy * (vr(1, 2) + vr(2, 1)) -
+                   T(2) * qz * (vr(0, 0) + vr(1, 1)) + qw * (vr(1, 0) - vr(0, 1)));
+  const A dot = v_q[0] * q[0] + v_q[1] * q[1] + v_q[2] * q[2] + v_q[3] * q[3];
+  for (int k = 0; k < 4; ++k) out->rotation[k] = (v_q[k] - dot * q[k]) * inv_norm;
 }
 
 }  // namespace
@@ -538,6 +729,36 @@ void AddRowGrad(const GaussianParamsGrad<float>& v, std::size_t i, Gaussians* gr
   for (std::size_t k = 0; k < rest; ++k) sh_rest[k] += v.sh_rest[k];
 }
 
+void GatherGradLanes(const ProjectedGradients& grads, int begin, int count,
+                     ProjectedGradLanes<float, kProjectionLanes>* lanes) {
+  GatherRows<2>(grads.mean2d.data(), begin, count, lanes->mean2d.data());
+  GatherRows<3>(grads.conic.data(), begin, count, lanes->conic.data());
+  GatherRows<1>(grads.opacity.data(), begin, count, &lanes->opacity);
+  GatherRows<3>(grads.rgb.data(), begin, count, lanes->rgb.data());
+  if (grads.depth.empty()) {
+    lanes->depth.setZero();
+  } else {
+    GatherRows<1>(grads.depth.data(), begin, count, &lanes->depth);
+  }
+}
+
+// Adds the first `count` lanes to rows begin.. of *grads, skipping the rows the forward pass
+// culled (radius (0, 0)).
+void AddGradLanes(const ParamGradLanes<float, kProjectionLanes>& v,
+                  const ProjectedGaussians& projected, int begin, int count, Gaussians* grads) {
+  for (int l = 0; l < count; ++l) {
+    const auto i = static_cast<std::size_t>(begin + l);
+    if (projected.radius[2 * i] == 0 && projected.radius[2 * i + 1] == 0) continue;
+    for (std::size_t k = 0; k < 3; ++k) {
+      grads->position[3 * i + k] += v.position[k][l];
+      grads->log_scale[3 * i + k] += v.log_scale[k][l];
+      grads->color[3 * i + k] += v.color[k][l];
+    }
+    for (std::size_t k = 0; k < 4; ++k) grads->rotation[4 * i + k] += v.rotation[k][l];
+    grads->opacity_logit[i] += v.opacity_logit[l];
+  }
+}
+
 // fn(begin, end) over [0, n), on the pool if there is one.
 template <typename F>
 void ForRows(int n, ThreadPool* pool, const F& fn) {
@@ -593,6 +814,21 @@ void ProjectGaussiansBackward(const Gaussians& gaussians, const View& view,
              "projected gradients are not shaped for " << n << " Gaussians");
   const ProjectionCamera<float> camera = MakeProjectionCamera<float>(view, options);
   const int sh_degree = gaussians.sh_degree;
+  if (sh_degree == 0) {
+    ForRows(n, pool, [&](int begin, int end) {
+      GaussianLanes<float, kProjectionLanes> lanes;
+      ProjectedGradLanes<float, kProjectionLanes> grad_lanes;
+      ParamGradLanes<float, kProjectionLanes> v;
+      for (int block = begin; block < end; block += kProjectionLanes) {
+        const int count = std::min(kProjectionLanes, end - block);
+        GatherLanes(gaussians, block, count, &lanes);
+        GatherGradLanes(grads, block, count, &grad_lanes);
+        ProjectLanesVjp(camera, options, lanes, grad_lanes, &v);
+        AddGradLanes(v, projected, block, count, param_grads);
+      }
+    });
+    return;
+  }
   ForRows(n, pool, [&](int begin, int end) {
     GaussianParamsGrad<float> v;
     for (auto i = static_cast<std::size_t>(begin); i < static_cast<std::size_t>(end); ++i) {

@@ -599,25 +599,36 @@ ProjectedGradients RandomGradients(int n, std::mt19937& rng) {
   return grads;
 }
 
-TEST(ProjectionBackward, AgreesWithTheDoubleKernelAndAccumulates) {
+// ProjectGaussiansBackward on map g against the double kernel row by row, and adding onto
+// what the gradients already hold. Returns the number of rows that were not culled. With
+// conic_only, the gradients reach only the conic, so that the position's gradient is the
+// part that flows through the EWA Jacobian (otherwise swamped by the mean's).
+int ExpectBackwardAgreesWithTheDoubleKernel(const Gaussians& g, std::mt19937& rng,
+                                            bool conic_only = false) {
   const View view = TestView();
   const ProjectionOptions options;
-  std::mt19937 rng(34);
-  const int n = 300;
-  const Gaussians g = RandomMap(n, 3, view, rng);
+  const int n = g.size();
+  const int degree = g.sh_degree;
   ProjectedGaussians projected;
   ProjectGaussians(g, view, options, &projected);
-  const ProjectedGradients grads = RandomGradients(n, rng);
+  ProjectedGradients grads = RandomGradients(n, rng);
+  if (conic_only) {
+    for (auto* v : {&grads.mean2d, &grads.opacity, &grads.rgb, &grads.depth}) {
+      std::fill(v->begin(), v->end(), 0.0f);
+    }
+  }
   Gaussians once = Gaussians::ZerosLike(g);
   ProjectGaussiansBackward(g, view, options, projected, grads, &once);
   Gaussians twice = once;
   ProjectGaussiansBackward(g, view, options, projected, grads, &twice);
 
   const ProjectionCamera<double> camera = MakeProjectionCamera<double>(view, options);
+  int visible = 0;
   for (int i = 0; i < n; ++i) {
     const bool culled = projected.radius[2 * i] == 0 && projected.radius[2 * i + 1] == 0;
     VectorXd expected = VectorXd::Zero(kNumParamValues);
     if (!culled) {
+      ++visible;
       const VectorXd x = RowAsDouble(g, i);
       ProjectedGaussianGrad<double> grad;
       grad.mean2d = {grads.mean2d[2 * i], grads.mean2d[2 * i + 1]};
@@ -626,8 +637,8 @@ TEST(ProjectionBackward, AgreesWithTheDoubleKernelAndAccumulates) {
       grad.rgb = {grads.rgb[3 * i], grads.rgb[3 * i + 1], grads.rgb[3 * i + 2]};
       grad.depth = grads.depth[i];
       GaussianParamsGrad<double> v;
-      ProjectGaussianVjp(camera, options, 3, ParamsFrom(x, 3), grad, &v);
-      expected = PackGrad(v, 3);
+      ProjectGaussianVjp(camera, options, degree, ParamsFrom(x, degree), grad, &v);
+      expected = PackGrad(v, degree);
     }
     const VectorXd actual = RowAsDouble(once, i);
     const VectorXd doubled = RowAsDouble(twice, i);
@@ -638,12 +649,56 @@ TEST(ProjectionBackward, AgreesWithTheDoubleKernelAndAccumulates) {
       const double scale = std::max(1e-6, expected.segment(begin, size).cwiseAbs().maxCoeff());
       EXPECT_LT((actual.segment(begin, size) - expected.segment(begin, size)).cwiseAbs().maxCoeff(),
                 2e-3 * scale)
-          << "row " << i << ", group " << p;
+          << "row " << i << ", group " << p << ", degree " << degree;
       EXPECT_LT((doubled.segment(begin, size) - 2.0 * actual.segment(begin, size)).norm(),
                 1e-6 * scale)
-          << "row " << i << ", group " << p;
+          << "row " << i << ", group " << p << ", degree " << degree;
     }
   }
+  return visible;
+}
+
+TEST(ProjectionBackward, AgreesWithTheDoubleKernelAndAccumulates) {
+  std::mt19937 rng(34);
+  const Gaussians g = RandomMap(300, 3, TestView(), rng);
+  EXPECT_GT(ExpectBackwardAgreesWithTheDoubleKernel(g, rng), 200);
+}
+
+// Degree 0 takes the SIMD path (16 rows at a time): a row count that leaves a partial last
+// block, and rows at its branches: rays beyond the clamp whose extent still reaches the
+// image, a zero quaternion, colours at the clamp, culled rows between visible ones.
+TEST(ProjectionBackward, SimdPathAgreesWithTheDoubleKernelAtItsBranches) {
+  const View view = TestView();
+  std::mt19937 rng(36);
+  Gaussians g = RandomMap(301, 0, view, rng);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  const auto set_row = [&](int i, const Vec3d& p_cam, float log_scale) {
+    const Vec3d p = WorldPoint(view, p_cam);
+    for (int k = 0; k < 3; ++k) {
+      g.position[3 * i + k] = static_cast<float>(p[k]);
+      g.log_scale[3 * i + k] = log_scale + 0.3f * static_cast<float>(uniform(rng));
+    }
+  };
+  // clamp_x = 1.3 · 160 / (2 · 150) ≈ 0.69, clamp_y = 1.3 · 120 / (2 · 140) ≈ 0.56.
+  for (int i = 0; i < 24; ++i) {
+    const double z = 2.0 + uniform(rng);
+    const double sx = (i % 2 == 0 ? 1.0 : -1.0) * (0.75 + 0.1 * std::abs(uniform(rng)));
+    const double sy = (i % 4 < 2 ? 0.2 : 0.62) * (i % 3 == 0 ? -1.0 : 1.0);
+    set_row(10 * i + 3, Vec3d(sx * z, sy * z, z), std::log(0.3f));
+  }
+  for (int k = 0; k < 4; ++k) g.rotation[4 * 7 + k] = 0.0f;                // zero quaternion
+  for (int k = 0; k < 3; ++k) g.color[3 * 8 + k] = k == 1 ? -2.0f : 0.3f;  // green clamped
+  set_row(9, Vec3d(0.0, 0.0, -1.0), std::log(0.05f));                      // behind: culled
+  ProjectedGaussians projected;
+  ProjectGaussians(g, view, {}, &projected);
+  int clamped_visible = 0;
+  for (int i = 0; i < 24; ++i) clamped_visible += projected.radius[2 * (10 * i + 3)] > 0;
+  EXPECT_GT(clamped_visible, 8) << "too few clamped rays reach the image";
+  ASSERT_GT(projected.radius[2 * 7], 0);
+  ASSERT_GT(projected.radius[2 * 8], 0);
+  ASSERT_EQ(projected.radius[2 * 9], 0);
+  EXPECT_GT(ExpectBackwardAgreesWithTheDoubleKernel(g, rng), 200);
+  EXPECT_GT(ExpectBackwardAgreesWithTheDoubleKernel(g, rng, /*conic_only=*/true), 200);
 }
 
 TEST(ProjectionThreads, PoolGivesIdenticalResults) {
@@ -651,22 +706,25 @@ TEST(ProjectionThreads, PoolGivesIdenticalResults) {
   const ProjectionOptions options;
   std::mt19937 rng(35);
   const int n = 20000;
-  const Gaussians g = RandomMap(n, 1, view, rng);
-  ThreadPool pool(2);
-  ProjectedGaussians serial, parallel;
-  ProjectGaussians(g, view, options, &serial);
-  ProjectGaussians(g, view, options, &parallel, &pool);
-  EXPECT_EQ(serial.mean2d, parallel.mean2d);
-  EXPECT_EQ(serial.conic, parallel.conic);
-  EXPECT_EQ(serial.rgb, parallel.rgb);
-  EXPECT_EQ(serial.radius, parallel.radius);
-  const ProjectedGradients grads = RandomGradients(n, rng);
-  Gaussians a = Gaussians::ZerosLike(g);
-  Gaussians b = Gaussians::ZerosLike(g);
-  ProjectGaussiansBackward(g, view, options, serial, grads, &a);
-  ProjectGaussiansBackward(g, view, options, serial, grads, &b, &pool);
-  for (int p = 0; p < kNumParams; ++p) {
-    EXPECT_EQ(a.Data(static_cast<Param>(p)), b.Data(static_cast<Param>(p))) << "param " << p;
+  for (const int degree : {0, 1}) {
+    const Gaussians g = RandomMap(n, degree, view, rng);
+    ThreadPool pool(2);
+    ProjectedGaussians serial, parallel;
+    ProjectGaussians(g, view, options, &serial);
+    ProjectGaussians(g, view, options, &parallel, &pool);
+    EXPECT_EQ(serial.mean2d, parallel.mean2d);
+    EXPECT_EQ(serial.conic, parallel.conic);
+    EXPECT_EQ(serial.rgb, parallel.rgb);
+    EXPECT_EQ(serial.radius, parallel.radius);
+    const ProjectedGradients grads = RandomGradients(n, rng);
+    Gaussians a = Gaussians::ZerosLike(g);
+    Gaussians b = Gaussians::ZerosLike(g);
+    ProjectGaussiansBackward(g, view, options, serial, grads, &a);
+    ProjectGaussiansBackward(g, view, options, serial, grads, &b, &pool);
+    for (int p = 0; p < kNumParams; ++p) {
+      EXPECT_EQ(a.Data(static_cast<Param>(p)), b.Data(static_cast<Param>(p)))
+          << "param " << p << ", degree " << degree;
+    }
   }
 }
 
