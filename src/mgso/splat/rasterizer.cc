@@ -250,6 +250,10 @@ TileGeometry GeometryOf(const TileBinning& binning, int tile) {
 
 constexpr int kTilePixels = kTileSize * kTileSize;
 
+// The records of a tile's list are scattered over the whole ranked array (megabytes, beyond
+// L2), so the tile loops fetch the record this many list entries ahead.
+constexpr int kPrefetchAhead = 8;
+
 template <class V, class T>
 inline V Load(const T* p) {
   V v;
@@ -325,6 +329,7 @@ class ForwardTile {
     for (int k = 0; k < n; ++k) {
       // Stop when every pixel has saturated (checked now and then: it costs a sweep).
       if ((k & 15) == 15 && AllDone()) break;
+      if (k + kPrefetchAhead < n) __builtin_prefetch(&records[list[k + kPrefetchAhead].rank]);
       const TileInstance& inst = list[k];
       if (FitsNarrow(inst.span)) {
         CompositeInstance<kNarrowLanes, kSaturate, kDepth>(k, inst, records[inst.rank], o);
@@ -435,6 +440,7 @@ class BackwardTile {
     std::fill(slots + static_cast<std::size_t>(n_used) * kSlotValues,
               slots + static_cast<std::size_t>(n) * kSlotValues, 0.0f);
     for (int k = n_used - 1; k >= 0; --k) {
+      if (k >= kPrefetchAhead) __builtin_prefetch(&records[list[k - kPrefetchAhead].rank]);
       const TileInstance& inst = list[k];
       float* slot = slots + static_cast<std::size_t>(k) * kSlotValues;
       const bool narrow = FitsNarrow(inst.span);
