@@ -261,7 +261,8 @@ Densifier::Densifier(const DensificationOptions& options)
 }
 
 void Densifier::AccumulateStats(const ProjectedGradients& grads,
-                                const std::vector<std::int32_t>& radius, int width, int height) {
+                                const std::vector<std::int32_t>& radius, int width, int height,
+                                ThreadPool* pool) {
   const int n = static_cast<int>(radius.size() / 2);
   MGSO_CHECK(
       radius.size() == 2 * static_cast<std::size_t>(n) && grads.mean2d.size() == radius.size(),
@@ -276,19 +277,27 @@ void Densifier::AccumulateStats(const ProjectedGradients& grads,
   // 3DGS's means2D are in NDC, so its thresholds are in units of ∂L/∂(u·2/W).
   const float half_width = 0.5f * static_cast<float>(width);
   const float half_height = 0.5f * static_cast<float>(height);
-  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
-    const std::int32_t r = std::max(radius[2 * i], radius[2 * i + 1]);
-    if (r <= 0) continue;  // culled in this view
-    const float gu = grads.mean2d[2 * i] * half_width;
-    const float gv = grads.mean2d[2 * i + 1] * half_height;
-    stats_.grad_sum[i] += std::sqrt(gu * gu + gv * gv);
-    if (has_abs) {
-      const float au = grads.abs_mean2d[2 * i] * half_width;
-      const float av = grads.abs_mean2d[2 * i + 1] * half_height;
-      stats_.abs_grad_sum[i] += std::sqrt(au * au + av * av);
+  const auto accumulate = [&](int begin, int end) {
+    for (auto i = static_cast<std::size_t>(begin); i < static_cast<std::size_t>(end); ++i) {
+      const std::int32_t r = std::max(radius[2 * i], radius[2 * i + 1]);
+      if (r <= 0) continue;  // culled in this view
+      const float gu = grads.mean2d[2 * i] * half_width;
+      const float gv = grads.mean2d[2 * i + 1] * half_height;
+      stats_.grad_sum[i] += std::sqrt(gu * gu + gv * gv);
+      if (has_abs) {
+        const float au = grads.abs_mean2d[2 * i] * half_width;
+        const float av = grads.abs_mean2d[2 * i + 1] * half_height;
+        stats_.abs_grad_sum[i] += std::sqrt(au * au + av * av);
+      }
+      stats_.count[i] += 1;
+      stats_.max_radius[i] = std::max(stats_.max_radius[i], r);
     }
-    stats_.count[i] += 1;
-    stats_.max_radius[i] = std::max(stats_.max_radius[i], r);
+  };
+  if (pool != nullptr && pool->num_threads() > 1) {
+    // (One captured reference: std::function stores it without allocating.)
+    pool->ParallelFor(0, n, 8192, [&accumulate](int begin, int end) { accumulate(begin, end); });
+  } else {
+    accumulate(0, n);
   }
 }
 

@@ -24,6 +24,7 @@
 #include "mgso/splat/gaussians.h"
 #include "mgso/splat/projected.h"
 #include "mgso/util/random.h"
+#include "mgso/util/thread_pool.h"
 
 namespace mgso::splat {
 
@@ -154,10 +155,11 @@ class Densifier {
   // Adds one rendered view's statistics. grads and radius are that view's, one row per
   // Gaussian of the map; a row with radius (0, 0) was not visible and gets nothing. Rows
   // beyond the statistics' current ones (Gaussians appended since the last step) start at
-  // zero.
+  // zero. Rows are independent: the result is the same with or without a pool (not owned;
+  // null runs on the calling thread).
   void AccumulateStats(const ProjectedGradients& grads,
                        const std::vector<std::int32_t>& radius,  // [N, 2]
-                       int width, int height);
+                       int width, int height, ThreadPool* pool = nullptr);
 
   // Call once after every training iteration (1-based: the number of iterations done).
   // Densifies and prunes on the schedule, then resets opacities on theirs; clears the

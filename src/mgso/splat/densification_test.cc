@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/util/error.h"
+#include "mgso/util/thread_pool.h"
 
 namespace mgso::splat {
 namespace {
@@ -180,6 +181,37 @@ TEST(Densifier, StatisticsUse3dgsNdcScalingAndVisibility) {
   EXPECT_EQ(densifier.stats().size(), 3);
   EXPECT_EQ(densifier.stats().count[2], 1);
   EXPECT_EQ(densifier.stats().count[0], 2);
+}
+
+TEST(Densifier, StatisticsOnAPoolAreTheSerialOnes) {
+  // More rows than one piece of the pool's loop, some culled, appended rows included.
+  const int n = 50000;
+  ProjectedGradients grads;
+  grads.Resize(n);
+  std::vector<std::int32_t> radius(2 * static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    grads.mean2d[2 * i] = 1e-4f * static_cast<float>(i % 97);
+    grads.mean2d[2 * i + 1] = -3e-5f * static_cast<float>(i % 31);
+    grads.abs_mean2d[2 * i] = 2e-4f * static_cast<float>(i % 13);
+    grads.abs_mean2d[2 * i + 1] = 1e-4f * static_cast<float>(i % 7);
+    radius[2 * i] = i % 5 == 0 ? 0 : i % 9;
+    radius[2 * i + 1] = i % 5 == 0 ? 0 : i % 4;
+  }
+  DensificationOptions options = EveryIteration();
+  options.strategy = "absgs";
+  Densifier serial(options), parallel(options);
+  ThreadPool pool(2);
+  for (int view = 0; view < 2; ++view) {
+    serial.AccumulateStats(grads, radius, 640, 480);
+    parallel.AccumulateStats(grads, radius, 640, 480, &pool);
+  }
+  EXPECT_EQ(serial.stats().grad_sum, parallel.stats().grad_sum);
+  EXPECT_EQ(serial.stats().abs_grad_sum, parallel.stats().abs_grad_sum);
+  EXPECT_EQ(serial.stats().count, parallel.stats().count);
+  EXPECT_EQ(serial.stats().max_radius, parallel.stats().max_radius);
+  EXPECT_EQ(parallel.stats().count[5], 0);  // culled
+  EXPECT_EQ(parallel.stats().count[6], 2);
+  EXPECT_GT(parallel.stats().abs_grad_sum[n - 1], 0.0f);
 }
 
 TEST(Densifier, ClonesSmallGaussiansWithLargeGradients) {

@@ -72,7 +72,7 @@ TrainStepStats Trainer::Step(const View& view, const float* target, const float*
   timing_.Add("backward", watch.LapMs());
 
   densifier_.AccumulateStats(renderer_.projected_gradients(), renderer_.projected().radius, width,
-                             height);
+                             height, renderer_.pool());
   adam_.Step(&gaussians_, gradients_, renderer_.pool());
   timing_.Add("adam", watch.LapMs());
 
