@@ -324,6 +324,33 @@ std::array<Lane<T, L>, 3> ColorLanes(const ProjectionCamera<T>& camera, int sh_d
   return rgb;
 }
 
+// Whether each lane is culled for certain, from the mean and the largest scale alone (no
+// covariance): behind the near plane or beyond the far one (the projection's own tests), or
+// its box outside the image with a radius bound. With s the largest scale, Σ₂_xx =
+// ‖(J W R S)_0‖² + dilation ≤ (fx s / z)² (1 + clamp_x²) + dilation (W, R orthonormal, the
+// clamped ray |x'/z| ≤ clamp_x), the same for y, and both extents (3.33 √Σ₂_xx, or
+// 3 √λ_max with λ_max ≤ Σ₂_xx + Σ₂_yy + 0.32 under 3DGS's 0.1 floor) are at most
+// 3.33 √(Σ₂_xx + Σ₂_yy + 0.32); inflated by 1 % and 2 px against rounding and the ceil.
+template <typename T, int L>
+LaneMask<L> CulledForSureLanes(const ProjectionCamera<T>& camera, const ProjectionOptions& options,
+                               const std::array<Lane<T, L>, 3>& position,
+                               const std::array<Lane<T, L>, 3>& log_scale) {
+  const std::array<Lane<T, L>, 3> c = CameraPointLanes(camera, position);
+  const Lane<T, L> rz = c[2].inverse();
+  const Lane<T, L> s = log_scale[0].max(log_scale[1]).max(log_scale[2]).exp() * rz;
+  const Lane<T, L> s2 = s.square();
+  const Lane<T, L> var_x = camera.fx * camera.fx * (T(1) + camera.clamp_x * camera.clamp_x) * s2;
+  const Lane<T, L> var_y = camera.fy * camera.fy * (T(1) + camera.clamp_y * camera.clamp_y) * s2;
+  const Lane<T, L> r =
+      T(1.01) * T(3.33) * (var_x + var_y + T(2) * T(options.dilation) + T(0.32)).sqrt() + T(2);
+  const Lane<T, L> u = camera.fx * c[0] * rz + camera.cx;
+  const Lane<T, L> v = camera.fy * c[1] * rz + camera.cy;
+  const LaneMask<L> in_depth = c[2] > T(options.near_plane) && c[2] <= T(options.far_plane);
+  const LaneMask<L> box_outside =
+      u + r < T(0) || u - r > T(camera.width - 1) || v + r < T(0) || v - r > T(camera.height - 1);
+  return !in_depth || box_outside;
+}
+
 template <typename T, int L>
 void ProjectLanes(const ProjectionCamera<T>& camera, const ProjectionOptions& options,
                   int sh_degree, const GaussianLanes<T, L>& g, ProjectedLanes<T, L>* out) {
@@ -563,6 +590,17 @@ bool ProjectGaussian(const ProjectionCamera<T>& camera, const ProjectionOptions&
   return true;
 }
 
+template <typename T>
+bool CulledForSure(const ProjectionCamera<T>& camera, const ProjectionOptions& options,
+                   const Vec3<T>& position, const Vec3<T>& log_scale) {
+  std::array<Lane<T, 1>, 3> p, ls;
+  for (int k = 0; k < 3; ++k) {
+    p[k] = position[k];
+    ls[k] = log_scale[k];
+  }
+  return CulledForSureLanes(camera, options, p, ls)[0];
+}
+
 // The chain, output to input (each step's derivation is at its VJP):
 //   ô ← o:        ∂L/∂ô = o(1 − o) ∂L/∂o
 //   SH ← rgb:     ∂L/∂f_dc, ∂L/∂sh_rest, and ∂L/∂μ through the view direction
@@ -662,10 +700,16 @@ void GatherRows(const float* rows /*[N, kDims]*/, int begin, int count,
   }
 }
 
-void GatherLanes(const Gaussians& g, int begin, int count,
-                 GaussianLanes<float, kProjectionLanes>* lanes) {
+// The inputs of CulledForSureLanes: mean and log-scale.
+void GatherCullLanes(const Gaussians& g, int begin, int count,
+                     GaussianLanes<float, kProjectionLanes>* lanes) {
   GatherRows<3>(g.position.data(), begin, count, lanes->position.data());
   GatherRows<3>(g.log_scale.data(), begin, count, lanes->log_scale.data());
+}
+
+// The other parameters.
+void GatherRestLanes(const Gaussians& g, int begin, int count,
+                     GaussianLanes<float, kProjectionLanes>* lanes) {
   GatherRows<4>(g.rotation.data(), begin, count, lanes->rotation.data());
   GatherRows<3>(g.color.data(), begin, count, lanes->color.data());
   GatherRows<1>(g.opacity_logit.data(), begin, count, &lanes->opacity_logit);
@@ -684,6 +728,23 @@ void GatherLanes(const Gaussians& g, int begin, int count,
     default:
       break;
   }
+}
+
+void GatherLanes(const Gaussians& g, int begin, int count,
+                 GaussianLanes<float, kProjectionLanes>* lanes) {
+  GatherCullLanes(g, begin, count, lanes);
+  GatherRestLanes(g, begin, count, lanes);
+}
+
+// Rows begin.. as ScatterLanes writes culled rows: zeros.
+void ZeroRows(int begin, int count, ProjectedGaussians* out) {
+  const auto b = static_cast<std::ptrdiff_t>(begin);
+  std::fill_n(out->mean2d.begin() + 2 * b, 2 * count, 0.0f);
+  std::fill_n(out->conic.begin() + 3 * b, 3 * count, 0.0f);
+  std::fill_n(out->rgb.begin() + 3 * b, 3 * count, 0.0f);
+  std::fill_n(out->opacity.begin() + b, count, 0.0f);
+  std::fill_n(out->depth.begin() + b, count, 0.0f);
+  std::fill_n(out->radius.begin() + 2 * b, 2 * count, 0);
 }
 
 // The first `count` lanes into rows begin.. of *out; culled rows get zeros.
@@ -786,7 +847,14 @@ void ProjectGaussians(const Gaussians& gaussians, const View& view,
     ProjectedLanes<float, kProjectionLanes> projected;
     for (int block = begin; block < end; block += kProjectionLanes) {
       const int count = std::min(kProjectionLanes, end - block);
-      GatherLanes(gaussians, block, count, &lanes);
+      // Rows seeded together lie together, so whole blocks are often outside the view; the
+      // mean and scale tell for certain at a fraction of the projection's cost.
+      GatherCullLanes(gaussians, block, count, &lanes);
+      if (CulledForSureLanes(camera, options, lanes.position, lanes.log_scale).all()) {
+        ZeroRows(block, count, out);
+        continue;
+      }
+      GatherRestLanes(gaussians, block, count, &lanes);
       ProjectLanes(camera, options, sh_degree, lanes, &projected);
       ScatterLanes(projected, block, count, out);
     }
@@ -821,6 +889,12 @@ void ProjectGaussiansBackward(const Gaussians& gaussians, const View& view,
       ParamGradLanes<float, kProjectionLanes> v;
       for (int block = begin; block < end; block += kProjectionLanes) {
         const int count = std::min(kProjectionLanes, end - block);
+        // Rows seeded together lie together, so whole blocks are often outside the view.
+        if (std::all_of(projected.radius.begin() + 2 * block,
+                        projected.radius.begin() + 2 * (block + count),
+                        [](std::int32_t r) { return r == 0; })) {
+          continue;
+        }
         GatherLanes(gaussians, block, count, &lanes);
         GatherGradLanes(grads, block, count, &grad_lanes);
         ProjectLanesVjp(camera, options, lanes, grad_lanes, &v);
@@ -855,6 +929,8 @@ void ProjectGaussiansBackward(const Gaussians& gaussians, const View& view,
   template Mat2<T> CovarianceToConicVjp<T>(const Vec3<T>&, const Vec3<T>&);                        \
   template bool ProjectGaussian<T>(const ProjectionCamera<T>&, const ProjectionOptions&, int,      \
                                    const GaussianParams<T>&, ProjectedGaussian<T>*);               \
+  template bool CulledForSure<T>(const ProjectionCamera<T>&, const ProjectionOptions&,             \
+                                 const Vec3<T>&, const Vec3<T>&);                                  \
   template void ProjectGaussianVjp<T>(const ProjectionCamera<T>&, const ProjectionOptions&, int,   \
                                       const GaussianParams<T>&, const ProjectedGaussianGrad<T>&,   \
                                       GaussianParamsGrad<T>*);

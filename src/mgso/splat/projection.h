@@ -15,10 +15,11 @@
 // Culled rows get radius (0, 0) and zeros elsewhere.
 //
 // The per-Gaussian maths is templated on the scalar so that the tests can run it in double
-// against finite differences; the map-wide functions use float and a ThreadPool. The forward
-// pass runs 16 Gaussians at a time in SIMD lanes; the backward pass is scalar, one Gaussian
-// at a time, recomputing the forward intermediates it needs. Every row is independent, so
-// the results do not depend on the thread count or the chunking.
+// against finite differences; the map-wide functions use float and a ThreadPool. Both passes
+// run 16 Gaussians at a time in SIMD lanes (the backward pass recomputes the forward
+// intermediates it needs; at SH degree > 0 it runs ProjectGaussianVjp one Gaussian at a
+// time). Every row is independent, so the results do not depend on the thread count or the
+// chunking.
 
 #include <array>
 
@@ -141,6 +142,13 @@ struct ProjectedGaussianGrad {
 template <typename T>
 bool ProjectGaussian(const ProjectionCamera<T>& camera, const ProjectionOptions& options,
                      int sh_degree, const GaussianParams<T>& params, ProjectedGaussian<T>* out);
+
+// True only if ProjectGaussian certainly culls a Gaussian with this mean and log-scale,
+// whatever its rotation and opacity (a cheap bound; ProjectGaussians skips blocks of 16
+// Gaussians that are all culled for sure). False says nothing.
+template <typename T>
+bool CulledForSure(const ProjectionCamera<T>& camera, const ProjectionOptions& options,
+                   const Vec3<T>& position, const Vec3<T>& log_scale);
 
 // The VJP of ProjectGaussian's differentiable outputs (the radius has none) for a Gaussian it
 // did not cull. Writes (does not add) *out.

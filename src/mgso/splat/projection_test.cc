@@ -572,6 +572,44 @@ TEST(ProjectionForward, OpacityAwareRadiusIsTheSigmaBoxAndSmallerThanTheEigenval
   EXPECT_LT(a.radius[0], a.radius[2]);
 }
 
+// The cheap cull bound never culls what the projection keeps: Gaussians of every size and
+// anisotropy in and around the view (behind it, beyond the ray clamp, grazing the image
+// border), in both extent modes.
+TEST(ProjectionForward, CulledForSureOnlyForCulledGaussians) {
+  const View view = TestView();
+  std::mt19937 rng(37);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  for (const bool aware : {true, false}) {
+    ProjectionOptions options;
+    options.opacity_aware_extent = aware;
+    const ProjectionCamera<double> camera = MakeProjectionCamera<double>(view, options);
+    int culled_for_sure = 0, kept = 0, kept_outside_image = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const double z = i % 10 == 0 ? 0.5 * uniform(rng) : 0.3 + 4.0 * std::abs(uniform(rng));
+      const Vec3d p_cam(1.6 * z * uniform(rng), 1.4 * z * uniform(rng), z);
+      VectorXd x = RandomGaussian(rng, view, p_cam);
+      const double big = std::log(0.002) + 6.0 * std::abs(uniform(rng));  // 2 mm .. 0.8 m
+      x[3] = big;
+      x[4] = big - 4.0 * std::abs(uniform(rng));  // up to e⁴ : 1 anisotropy
+      x[5] = big - 4.0 * std::abs(uniform(rng));
+      x[10] = 6.0 * uniform(rng);  // opacity 0.0025 .. 0.9975
+      const GaussianParams<double> params = ParamsFrom(x, 0);
+      ProjectedGaussian<double> out;
+      const bool visible = ProjectGaussian(camera, options, 0, params, &out);
+      const bool sure = CulledForSure(camera, options, params.position, params.log_scale);
+      ASSERT_FALSE(visible && sure) << "row " << i << " kept but culled for sure";
+      culled_for_sure += sure;
+      kept += visible;
+      kept_outside_image += visible && (out.mean2d[0] < 0 || out.mean2d[0] > 159 ||
+                                        out.mean2d[1] < 0 || out.mean2d[1] > 119);
+    }
+    // The bound culls a good share, and grazing Gaussians (centre outside, box inside) occur.
+    EXPECT_GT(culled_for_sure, 5000) << "aware " << aware;
+    EXPECT_GT(kept, 3000) << "aware " << aware;
+    EXPECT_GT(kept_outside_image, 300) << "aware " << aware;
+  }
+}
+
 TEST(ProjectionForward, DegreeZeroMatchesDegreeThreeWithZeroBands) {
   const View view = TestView();
   std::mt19937 rng(33);

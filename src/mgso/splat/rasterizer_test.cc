@@ -575,6 +575,9 @@ TEST(Rasterizer, RejectsCompositingConstantsOutOfRange) {
 TEST(TileBinning, ListsAreFrontToBackWithTiesByIndex) {
   ProjectedGaussians g = RandomScene(70, 50, 300, 21);
   for (int i = 0; i < g.size(); i += 3) g.depth[i] = 1.0f;  // many equal depths
+  // Depths over many magnitudes, so that every radix digit of the keys varies.
+  for (int i = 1; i < g.size(); i += 7) g.depth[i] = 1e3f * static_cast<float>(i);
+  for (int i = 2; i < g.size(); i += 11) g.depth[i] = 1e-3f * static_cast<float>(i) + 1e-7f;
   TileBinning b;
   ThreadPool pool(2);
   b.Build(g, 1.0f / 255.0f, &pool);

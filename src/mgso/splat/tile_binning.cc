@@ -1,6 +1,7 @@
 #include "mgso/splat/tile_binning.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -205,16 +206,21 @@ void TileBinning::SortVisibleByDepth(const ProjectedGaussians& g) {
   const std::size_t n = ranked_ids_.size();
   sort_keys_tmp_.resize(n);
   sort_ids_tmp_.resize(n);
-  for (int shift = 0; shift < 32; shift += 8) {
-    std::int32_t count[257] = {};
-    for (std::uint32_t key : sort_keys_) ++count[((key >> shift) & 0xffu) + 1];
-    if (std::any_of(count + 1, count + 257,
+  // Three passes of 11 bits (the counts, 8 KB, stay in L1).
+  constexpr int kDigitBits = 11;
+  constexpr int kBuckets = 1 << kDigitBits;
+  constexpr std::uint32_t kMask = kBuckets - 1;
+  std::array<std::int32_t, kBuckets + 1> count;
+  for (int shift = 0; shift < 32; shift += kDigitBits) {
+    count.fill(0);
+    for (std::uint32_t key : sort_keys_) ++count[((key >> shift) & kMask) + 1];
+    if (std::any_of(count.begin() + 1, count.end(),
                     [n](std::int32_t c) { return static_cast<std::size_t>(c) == n; })) {
       continue;  // every key has the same digit: the pass would not move anything
     }
-    for (int d = 0; d < 256; ++d) count[d + 1] += count[d];
+    for (int d = 0; d < kBuckets; ++d) count[d + 1] += count[d];
     for (std::size_t k = 0; k < n; ++k) {
-      const std::int32_t dst = count[(sort_keys_[k] >> shift) & 0xffu]++;
+      const std::int32_t dst = count[(sort_keys_[k] >> shift) & kMask]++;
       sort_keys_tmp_[dst] = sort_keys_[k];
       sort_ids_tmp_[dst] = ranked_ids_[k];
     }
