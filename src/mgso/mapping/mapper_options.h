@@ -73,12 +73,15 @@ struct SeedingOptions {
 };
 
 // Photo-SLAM's Gaussian-pyramid training (its GausPyramid.num_sub_levels = 2,
-// sub_level_times_of_use = [8, 8]).
+// sub_level_times_of_use = [8, 8]; here one sub-level: see below).
 struct PyramidOptions {
   // Uses of each keyframe at its coarse levels, coarsest first: with [8, 8] its first 8
   // uses are at 1/4 resolution, the next 8 at 1/2, all later ones at full resolution. The
-  // length is the number of sub-levels (0 to 4; empty: always full resolution).
-  std::vector<int> sub_level_uses = {8, 8};
+  // length is the number of sub-levels (0 to 4; empty: always full resolution). The default
+  // [8] (8 uses at 1/2, then full resolution): in a real-time CPU stream, where most
+  // keyframes get about a dozen uses, Photo-SLAM's 1/4 level cost the map about 1 dB
+  // (docs/mapping.md, "Pyramid schedule").
+  std::vector<int> sub_level_uses = {8};
 
   template <class V>
   void VisitFields(V&& v) {

@@ -25,7 +25,7 @@ TEST(MapperOptions, DefaultsAreValidAndFollowThePaper) {
   EXPECT_EQ(options.trainer.densification.strategy, "absgs");
   EXPECT_EQ(options.trainer.densification.interval, 1000);
   EXPECT_EQ(options.trainer.densification.opacity_reset_interval, 0);
-  EXPECT_EQ(options.pyramid.sub_level_uses, (std::vector<int>{8, 8}));
+  EXPECT_EQ(options.pyramid.sub_level_uses, (std::vector<int>{8}));
   EXPECT_EQ(options.seeding.gaussians.sh_degree, 0);
   // Where the mapper departs from 3DGS, for the iterations an online CPU mapper gets
   // (mapper_options.h, docs/mapping.md): a higher initial opacity, a capped initial scale.
