@@ -682,22 +682,33 @@ TEST(TileBinning, CulledAndTransparentGaussiansAreNotBinned) {
 }
 
 TEST(TileBinning, SameResultForAnyThreadCount) {
-  const ProjectedGaussians g = RandomScene(70, 50, 400, 50);
-  TileBinning serial, parallel;
-  serial.Build(g, 1.0f / 255.0f, nullptr);
-  ThreadPool pool(2);
-  parallel.Build(g, 1.0f / 255.0f, &pool);
-  ASSERT_EQ(serial.num_instances(), parallel.num_instances());
-  ASSERT_EQ(serial.num_ranked(), parallel.num_ranked());
-  for (int r = 0; r < serial.num_ranked(); ++r) {
-    const auto a = serial.InstancesOf(r), b = parallel.InstancesOf(r);
-    ASSERT_EQ(a.size(), b.size());
-    EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin()));
-  }
-  for (int t = 0; t < serial.num_tiles(); ++t) {
-    const auto a = serial.Tile(t), b = parallel.Tile(t);
-    ASSERT_EQ(a.size(), b.size());
-    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size_bytes()), 0);
+  // 400 and 20,000 Gaussians, with many equal depths and depths over many magnitudes.
+  for (const int n : {400, 20000}) {
+    ProjectedGaussians g = RandomScene(70, 50, n, 50);
+    for (int i = 0; i < g.size(); i += 5) g.depth[i] = 2.0f;
+    for (int i = 1; i < g.size(); i += 13) g.depth[i] = 1e4f * static_cast<float>(i);
+    TileBinning serial, parallel;
+    serial.Build(g, 1.0f / 255.0f, nullptr);
+    ThreadPool pool(2);
+    parallel.Build(g, 1.0f / 255.0f, &pool);
+    ASSERT_EQ(serial.num_instances(), parallel.num_instances());
+    ASSERT_EQ(serial.num_ranked(), parallel.num_ranked());
+    const auto ids = parallel.ranked_ids();
+    EXPECT_TRUE(std::equal(ids.begin(), ids.end(), serial.ranked_ids().begin()));
+    for (int r = 1; r < parallel.num_ranked(); ++r) {
+      const int i = ids[r - 1], j = ids[r];
+      ASSERT_TRUE(g.depth[i] < g.depth[j] || (g.depth[i] == g.depth[j] && i < j)) << "rank " << r;
+    }
+    for (int r = 0; r < serial.num_ranked(); ++r) {
+      const auto a = serial.InstancesOf(r), b = parallel.InstancesOf(r);
+      ASSERT_EQ(a.size(), b.size());
+      EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin()));
+    }
+    for (int t = 0; t < serial.num_tiles(); ++t) {
+      const auto a = serial.Tile(t), b = parallel.Tile(t);
+      ASSERT_EQ(a.size(), b.size());
+      EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size_bytes()), 0);
+    }
   }
 }
 
