@@ -194,7 +194,7 @@ using Lane = Eigen::Array<T, L, 1>;
 template <int L>
 using LaneMask = Eigen::Array<bool, L, 1>;
 
-// L Gaussians' parameters, one lane each.
+// L Gaussians' parameters, one lane each (or their gradients, as Gaussians holds both).
 template <typename T, int L>
 struct GaussianLanes {
   std::array<Lane<T, L>, 3> position;
@@ -391,7 +391,8 @@ void ProjectLanes(const ProjectionCamera<T>& camera, const ProjectionOptions& op
 // train`'s default; higher degrees run ProjectGaussianVjp row by row). The chain of
 // ProjectGaussianVjp written out entry by entry, symmetric matrices as their six unique
 // entries (xx, xy, xz, yy, yz, zz) and the zeros of J skipped; equal to it up to float
-// rounding (tested against the double kernel).
+// rounding (tested against the double kernel). The conic and opacity are the forward
+// pass's own (ProjectedGaussians), not recomputed.
 
 template <typename T, int L>
 struct ProjectedGradLanes {
@@ -400,15 +401,6 @@ struct ProjectedGradLanes {
   Lane<T, L> opacity;
   std::array<Lane<T, L>, 3> rgb;
   Lane<T, L> depth;
-};
-
-template <typename T, int L>
-struct ParamGradLanes {
-  std::array<Lane<T, L>, 3> position;
-  std::array<Lane<T, L>, 3> log_scale;
-  std::array<Lane<T, L>, 4> rotation;
-  Lane<T, L> opacity_logit;
-  std::array<Lane<T, L>, 3> color;
 };
 
 // Index of entry (i, j) of a symmetric 3×3 among (xx, xy, xz, yy, yz, zz).
@@ -441,19 +433,21 @@ Sym3Lanes<T, L> RotateSym3(const Mat3<T>& w, const Sym3Lanes<T, L>& a, bool tran
 }
 
 template <typename T, int L>
-void ProjectLanesVjp(const ProjectionCamera<T>& camera, const ProjectionOptions& options,
-                     const GaussianLanes<T, L>& g, const ProjectedGradLanes<T, L>& v,
-                     ParamGradLanes<T, L>* out) {
+// Writes the position, log-scale, rotation, opacity logit and colour lanes of *out (not
+// sh_rest: degree 0). `forward` holds the forward pass's conic and opacity of the lanes.
+void ProjectLanesVjp(const ProjectionCamera<T>& camera, const GaussianLanes<T, L>& g,
+                     const ProjectedLanes<T, L>& forward, const ProjectedGradLanes<T, L>& v,
+                     GaussianLanes<T, L>* out) {
   using A = Lane<T, L>;
   // ô ← o, and f_dc ← rgb = max(0, 0.5 + C0 f_dc).
-  const A opacity = (T(1) + (-g.opacity_logit).exp()).inverse();
+  const A& opacity = forward.opacity;
   out->opacity_logit = opacity * (T(1) - opacity) * v.opacity;
   for (int ch = 0; ch < 3; ++ch) {
     out->color[ch] =
         (T(0.5) + T(kShC0) * g.color[ch] < T(0)).select(A::Zero(), T(kShC0) * v.rgb[ch]);
   }
 
-  // Forward intermediates: q̄, R, s, M = R S, Σ = M Mᵀ, c, Σ_c = W Σ Wᵀ, J, Σ₂, conic.
+  // Forward intermediates: q̄, R, s, M = R S, Σ = M Mᵀ, c, Σ_c = W Σ Wᵀ, J.
   const A inv_norm = InverseNormLanes(g.rotation);
   const std::array<A, 4> q = {g.rotation[0] * inv_norm, g.rotation[1] * inv_norm,
                               g.rotation[2] * inv_norm, g.rotation[3] * inv_norm};
@@ -484,19 +478,7 @@ void ProjectLanesVjp(const ProjectionCamera<T>& camera, const ProjectionOptions&
   // J = [[j00, 0, j02], [0, j11, j12]].
   const A j00 = fx * rz, j11 = fy * rz;
   const A j02 = -fx * x_ray * rz2, j12 = -fy * y_ray * rz2;
-  // J Σ_c, rows 0 and 1.
-  std::array<A, 3> jc0, jc1;
-  for (int k = 0; k < 3; ++k) {
-    jc0[k] = j00 * cov_cam[Sym3(0, k)] + j02 * cov_cam[Sym3(2, k)];
-    jc1[k] = j11 * cov_cam[Sym3(1, k)] + j12 * cov_cam[Sym3(2, k)];
-  }
-  const A s00 = jc0[0] * j00 + jc0[2] * j02 + T(options.dilation);
-  const A s01 = jc0[1] * j11 + jc0[2] * j12;
-  const A s11 = jc1[1] * j11 + jc1[2] * j12 + T(options.dilation);
-  const A det = s00 * s11 - s01.square();
-  const auto invertible = det > T(0) && det < std::numeric_limits<T>::infinity();
-  const A inv_det = invertible.select(det.inverse(), A::Zero());  // culled: no conic gradient
-  const A qa = s11 * inv_det, qb = -s01 * inv_det, qc = s00 * inv_det;
+  const A &qa = forward.conic[0], &qb = forward.conic[1], &qc = forward.conic[2];
 
   // Σ₂ ← conic: V = −Q Ĝ Q, Ĝ = [[g_A, g_B/2], [g_B/2, g_C]] (CovarianceToConicVjp).
   const A half_gb = T(0.5) * v.conic[1];
@@ -790,6 +772,13 @@ void AddRowGrad(const GaussianParamsGrad<float>& v, std::size_t i, Gaussians* gr
   for (std::size_t k = 0; k < rest; ++k) sh_rest[k] += v.sh_rest[k];
 }
 
+// The forward pass's conic and opacity, as the VJP reads them.
+void GatherForwardLanes(const ProjectedGaussians& projected, int begin, int count,
+                        ProjectedLanes<float, kProjectionLanes>* lanes) {
+  GatherRows<3>(projected.conic.data(), begin, count, lanes->conic.data());
+  GatherRows<1>(projected.opacity.data(), begin, count, &lanes->opacity);
+}
+
 void GatherGradLanes(const ProjectedGradients& grads, int begin, int count,
                      ProjectedGradLanes<float, kProjectionLanes>* lanes) {
   GatherRows<2>(grads.mean2d.data(), begin, count, lanes->mean2d.data());
@@ -805,7 +794,7 @@ void GatherGradLanes(const ProjectedGradients& grads, int begin, int count,
 
 // Adds the first `count` lanes to rows begin.. of *grads, skipping the rows the forward pass
 // culled (radius (0, 0)).
-void AddGradLanes(const ParamGradLanes<float, kProjectionLanes>& v,
+void AddGradLanes(const GaussianLanes<float, kProjectionLanes>& v,
                   const ProjectedGaussians& projected, int begin, int count, Gaussians* grads) {
   for (int l = 0; l < count; ++l) {
     const auto i = static_cast<std::size_t>(begin + l);
@@ -885,8 +874,9 @@ void ProjectGaussiansBackward(const Gaussians& gaussians, const View& view,
   if (sh_degree == 0) {
     ForRows(n, pool, [&](int begin, int end) {
       GaussianLanes<float, kProjectionLanes> lanes;
+      ProjectedLanes<float, kProjectionLanes> forward;
       ProjectedGradLanes<float, kProjectionLanes> grad_lanes;
-      ParamGradLanes<float, kProjectionLanes> v;
+      GaussianLanes<float, kProjectionLanes> v;
       for (int block = begin; block < end; block += kProjectionLanes) {
         const int count = std::min(kProjectionLanes, end - block);
         // Rows seeded together lie together, so whole blocks are often outside the view.
@@ -896,8 +886,9 @@ void ProjectGaussiansBackward(const Gaussians& gaussians, const View& view,
           continue;
         }
         GatherLanes(gaussians, block, count, &lanes);
+        GatherForwardLanes(projected, block, count, &forward);
         GatherGradLanes(grads, block, count, &grad_lanes);
-        ProjectLanesVjp(camera, options, lanes, grad_lanes, &v);
+        ProjectLanesVjp(camera, lanes, forward, grad_lanes, &v);
         AddGradLanes(v, projected, block, count, param_grads);
       }
     });
