@@ -89,9 +89,11 @@ template <class F>
 inline F Min(F a, float b) {
   return a < b ? a : Splat<F>(b);
 }
+// |a| by clearing the sign bits (one AND; a compare and a blend otherwise).
 template <class F>
 inline F Abs(F a) {
-  return a < 0.0f ? -a : a;
+  using I = decltype(a < a);
+  return std::bit_cast<F>(std::bit_cast<I>(a) & 0x7fffffff);
 }
 
 template <int W>
@@ -150,78 +152,101 @@ inline bool AnyLane(IntV mask) {
   return any != 0;
 }
 
-// e^x (see FastExp in the header), written once for scalars and vectors. x = n ln 2 + r
-// with n = round(x / ln 2) (Cody–Waite split of ln 2), e^r = 1 + r q(r) with q of degree 4
-// fitted to (e^r − 1)/r at Chebyshev nodes on |r| ≤ 0.35 (relative error 2.2e-7, 2.6e-7 in
-// float), and 2ⁿ built in the exponent bits.
+// 2^x (see FastExp2 in the header), written once for scalars and vectors. x = n + r with
+// n = round(x) (exact: r = x − n has no rounding error), 2^r = 1 + r q(r) with q of degree 4
+// (the coefficients of a fit of (e^y − 1)/y at Chebyshev nodes on |y| ≤ 0.35, rescaled to
+// y = r ln 2; relative error 2.5e-7 in float on |r| ≤ ½), and 2ⁿ built in the exponent
+// bits. Base 2 saves the multiplication by log₂e and the two-part ln 2 of a base-e
+// reduction.
 template <class F, class I>
-inline F ExpCore(F x) {
-  constexpr float kLog2e = 1.44269504088896341f;
-  constexpr float kLn2Hi = 0.693359375f;  // 9 significant bits: n·kLn2Hi is exact
-  constexpr float kLn2Lo = -2.12194440e-4f;
+inline F Exp2Core(F x) {
   constexpr float kRound = 12582912.0f;  // 1.5·2²³: t + kRound rounds t to an integer
   // bits(kRound + n) − bits(kRound) = n, so this offset gives the biased exponent n + 127.
   constexpr std::int32_t kExponentOffset = std::bit_cast<std::int32_t>(kRound) - 127;
-  x = Max(x, -87.0f);  // keeps 2ⁿ normal
-  const F t = x * kLog2e + kRound;
+  x = Max(x, -126.0f);  // keeps 2ⁿ normal
+  const F t = x + kRound;
   const F n = t - kRound;
-  const F r = (x - n * kLn2Hi) - n * kLn2Lo;
-  F q = r * 8.363774046e-03f + 4.187985510e-02f;
-  q = q * r + 1.666657329e-01f;
-  q = q * r + 4.999934733e-01f;
-  q = q * r + 1.0f;
+  const F r = x - n;
+  F q = r * 1.338226371e-03f + 9.667340666e-03f;
+  q = q * r + 5.550379679e-02f;
+  q = q * r + 2.402233779e-01f;
+  q = q * r + 6.931471825e-01f;
   const F p = q * r + 1.0f;
   return p * std::bit_cast<F>((std::bit_cast<I>(t) - kExponentOffset) << 23);
 }
 
-// What every tile loop computes for one Gaussian at one vector of pixels; shared by forward
-// and backward (which use the same width for the same instance) so that their decisions
-// agree exactly.
-template <int W>
-struct PixelAlpha {
-  FloatW<W> g;      // G = e^power
-  FloatW<W> alpha;  // min(max_alpha, o·G)
-  IntW<W> valid;    // inside the span, power test passed and α ≥ min_alpha
-  IntW<W> flows;    // valid and not clamped (o·G ≤ max_alpha)
-};
-
-template <int W>
-inline PixelAlpha<W> EvaluateAlpha(const Rasterizer::GaussianRecord& rec, FloatW<W> dx, float b_dy,
-                                   float c_dy2, IntW<W> in_span, const RasterOptions& o) {
-  const FloatW<W> power = dx * (rec.a * dx + b_dy) + c_dy2;
-  PixelAlpha<W> pa;
-  // Lanes with power > 0 are either rounding next to the mean of a positive-definite conic
-  // (e^power is 1 to float precision) or skipped below; either way no clamp is needed.
-  pa.g = ExpCore<FloatW<W>, IntW<W>>(power);
-  const FloatW<W> o_g = rec.opacity * pa.g;
-  pa.alpha = Min(o_g, o.max_alpha);
-  pa.valid = in_span & (power <= rec.power_limit) & (pa.alpha >= o.min_alpha);
-  pa.flows = pa.valid & (o_g <= o.max_alpha);
-  return pa;
-}
-
-// Per instance: x offsets of the mean from each reached W-lane group of a tile row, and
-// which of its lanes are inside the span.
+// Per instance: for each reached W-lane group of a tile row, the x offsets of the mean, which
+// lanes are inside the span, and the power's terms that depend on x only:
+//   power₂ = a dx² + b dx dy + c dy² + log₂ o = p + dy (q + c dy),
+//   p = a dx² + log₂ o,  q = b dx;
+// and the backward pass's 2a dx (of ∂power₂/∂u = 2a dx + b dy).
 template <int W>
 struct InstanceLanes {
   int part_begin = 0, part_end = 0;
   FloatW<W> dx[kTileSize / W];
+  FloatW<W> p[kTileSize / W];
+  FloatW<W> q[kTileSize / W];
+  FloatW<W> two_a_dx[kTileSize / W];
   IntW<W> in_span[kTileSize / W];
 };
 
 template <int W>
-inline InstanceLanes<W> MakeInstanceLanes(const TileSpan& span, float u, float tile_x0) {
+inline InstanceLanes<W> MakeInstanceLanes(const TileSpan& span,
+                                          const Rasterizer::GaussianRecord& rec, float tile_x0) {
   InstanceLanes<W> l;
   l.part_begin = span.x_begin / W;
   l.part_end = (span.x_end + W - 1) / W;
   const IntW<W> lane = LaneIndex<W>();
-  for (int p = l.part_begin; p < l.part_end; ++p) {
-    const IntW<W> x = lane + p * W;
-    l.in_span[p] = (x >= static_cast<std::int32_t>(span.x_begin)) &
-                   (x < static_cast<std::int32_t>(span.x_end));
-    l.dx[p] = u - (tile_x0 + __builtin_convertvector(x, FloatW<W>));
+  for (int part = l.part_begin; part < l.part_end; ++part) {
+    const IntW<W> x = lane + part * W;
+    l.in_span[part] = (x >= static_cast<std::int32_t>(span.x_begin)) &
+                      (x < static_cast<std::int32_t>(span.x_end));
+    const FloatW<W> dx = rec.u - (tile_x0 + __builtin_convertvector(x, FloatW<W>));
+    l.dx[part] = dx;
+    l.p[part] = dx * (rec.a * dx) + rec.log2_opacity;
+    l.q[part] = rec.b * dx;
+    l.two_a_dx[part] = (2.0f * rec.a) * dx;
   }
   return l;
+}
+
+// The y offset of the mean from the instance's first row, as a vector; each row then
+// subtracts 1 (exact), so forward and backward see the same offsets without per-row
+// scalar work.
+template <int W>
+inline FloatW<W> FirstRowOffset(const Rasterizer::GaussianRecord& rec, const TileSpan& span,
+                                int tile_y0) {
+  return Splat<FloatW<W>>(rec.v - static_cast<float>(tile_y0 + span.y_begin));
+}
+
+// What every tile loop computes for one Gaussian at one vector of pixels; shared by forward
+// and backward (which use the same width for the same instance) so that their decisions
+// agree exactly. The record's power is in base 2 and carries log₂ o (see GaussianRecord),
+// so one exponential gives o·G.
+template <int W>
+struct PixelAlpha {
+  FloatW<W> alpha;  // min(max_alpha, o·G)
+  FloatW<W> s;      // q + c dy (the backward pass's ∂power₂/∂v is s + c dy)
+  FloatW<W> c_dy;   // c dy
+  IntW<W> valid;    // inside the span, power test passed and α ≥ min_alpha
+  IntW<W> flows;    // valid and not clamped (o·G ≤ max_alpha): α = o·G
+};
+
+template <int W>
+inline PixelAlpha<W> EvaluateAlpha(const Rasterizer::GaussianRecord& rec,
+                                   const InstanceLanes<W>& lanes, int part, FloatW<W> dy,
+                                   IntW<W> in_span, const RasterOptions& o) {
+  PixelAlpha<W> pa;
+  pa.c_dy = rec.c * dy;
+  pa.s = lanes.q[part] + pa.c_dy;
+  const FloatW<W> power = dy * pa.s + lanes.p[part];
+  // Lanes with power > log₂ o are either rounding next to the mean of a positive-definite
+  // conic (2^power is o to float precision) or skipped below; either way no clamp is needed.
+  const FloatW<W> o_g = Exp2Core<FloatW<W>, IntW<W>>(power);
+  pa.alpha = Min(o_g, o.max_alpha);
+  pa.valid = in_span & (power <= rec.power_limit) & (pa.alpha >= o.min_alpha);
+  pa.flows = pa.valid & (o_g <= o.max_alpha);
+  return pa;
 }
 
 // Whether the span lies within one group of kNarrowLanes lanes.
@@ -346,16 +371,15 @@ class ForwardTile {
     using F = FloatW<W>;
     using I = IntW<W>;
     const InstanceLanes<W> lanes =
-        MakeInstanceLanes<W>(inst.span, rec.u, static_cast<float>(geo_.x0));
+        MakeInstanceLanes<W>(inst.span, rec, static_cast<float>(geo_.x0));
     const I position = SplatInt<I>(k + 1);
-    for (int row = inst.span.y_begin; row < inst.span.y_end; ++row) {
-      const float dy = rec.v - static_cast<float>(geo_.y0 + row);
-      const float b_dy = rec.b * dy, c_dy2 = rec.c * dy * dy;
+    F dy = FirstRowOffset<W>(rec, inst.span, geo_.y0);
+    for (int row = inst.span.y_begin; row < inst.span.y_end; ++row, dy -= 1.0f) {
       for (int p = lanes.part_begin; p < lanes.part_end; ++p) {
         const int at = row * kTileSize + p * W;
         const F t = Load<F>(t_ + at);
         const PixelAlpha<W> pa =
-            EvaluateAlpha<W>(rec, lanes.dx[p], b_dy, c_dy2, lanes.in_span[p] & (t > 0.0f), o);
+            EvaluateAlpha<W>(rec, lanes, p, dy, lanes.in_span[p] & (t > 0.0f), o);
         const F t_next = t * (1.0f - pa.alpha);
         const I stop = pa.valid & (t_next < o.min_transmittance);
         const I add = pa.valid & ~stop;
@@ -463,21 +487,17 @@ class BackwardTile {
     using F = FloatW<W>;
     using I = IntW<W>;
     const InstanceLanes<W> lanes =
-        MakeInstanceLanes<W>(inst.span, rec.u, static_cast<float>(geo_.x0));
+        MakeInstanceLanes<W>(inst.span, rec, static_cast<float>(geo_.x0));
     const I position = SplatInt<I>(k);
     F acc[kSlotValues];
     for (F& a : acc) a = Splat<F>(0.0f);
-    for (int row = inst.span.y_begin; row < inst.span.y_end; ++row) {
-      const float dy = rec.v - static_cast<float>(geo_.y0 + row);
-      const float b_dy = rec.b * dy, c_dy2 = rec.c * dy * dy;
-      const float dy2 = dy * dy;
-      // ∂power/∂u = 2a dx + b dy and ∂power/∂v = b dx + 2c dy.
-      const float dv_row = 2.0f * rec.c * dy;
+    F dy = FirstRowOffset<W>(rec, inst.span, geo_.y0);
+    for (int row = inst.span.y_begin; row < inst.span.y_end; ++row, dy -= 1.0f) {
       for (int p = lanes.part_begin; p < lanes.part_end; ++p) {
         const int at = row * kTileSize + p * W;
         const F dx = lanes.dx[p];
         const I in = lanes.in_span[p] & (position < Load<I>(nc_ + at));
-        const PixelAlpha<W> pa = EvaluateAlpha<W>(rec, dx, b_dy, c_dy2, in, o);
+        const PixelAlpha<W> pa = EvaluateAlpha<W>(rec, lanes, p, dy, in, o);
         const F inv = 1.0f / (1.0f - pa.alpha);
         const F t_behind = Load<F>(t_ + at);
         const F t = Select(pa.valid, t_behind * inv, t_behind);  // T_k
@@ -497,11 +517,13 @@ class BackwardTile {
         acc[kSlotG] += w * gg;
         acc[kSlotB] += w * gb;
         if constexpr (kDepth) acc[kSlotDepth] += w * gd;
-        const F v_o = Select(pa.flows, v_alpha * pa.g, Splat<F>(0.0f));  // ∂L/∂o
-        acc[kSlotOpacity] += v_o;
-        const F v_power = v_o * rec.opacity;  // ∂L/∂power = ∂L/∂G · G
-        const F du = v_power * (2.0f * rec.a * dx + b_dy);
-        const F dv = v_power * (rec.b * dx + dv_row);
+        // ∂L/∂power = ∂L/∂α · o G (natural units; ∂L/∂o = ∂L/∂power / o).
+        const F v_power = Select(pa.flows, v_alpha * pa.alpha, Splat<F>(0.0f));
+        acc[kSlotOpacity] += v_power;
+        // ∂power₂/∂u = 2a dx + b dy and ∂power₂/∂v = b dx + 2c dy in the record's base-2
+        // units (scaled to natural ones below).
+        const F du = v_power * (lanes.two_a_dx[p] + rec.b * dy);
+        const F dv = v_power * (pa.s + pa.c_dy);
         acc[kSlotU] += du;
         acc[kSlotV] += dv;
         acc[kSlotAbsU] += Abs(du);
@@ -509,10 +531,14 @@ class BackwardTile {
         const F v_power_dx = v_power * dx;
         acc[kSlotA] += v_power_dx * dx;
         acc[kSlotBB] += v_power_dx * dy;
-        acc[kSlotC] += v_power * dy2;
+        acc[kSlotC] += (v_power * dy) * dy;
       }
     }
     LaneSums<W>(acc, kSlotValues, kSlotValues, slot);
+    slot[kSlotOpacity] /= rec.opacity;  // o ≥ min_alpha > 0 for every binned Gaussian
+    // power₂ = log₂e · power.
+    constexpr float kLn2 = 0.693147180559945309f;
+    for (const int v : {kSlotU, kSlotV, kSlotAbsU, kSlotAbsV}) slot[v] *= kLn2;
     // ∂power/∂A = −½dx², ∂power/∂B = −dx dy, ∂power/∂C = −½dy².
     slot[kSlotA] *= -0.5f;
     slot[kSlotBB] *= -1.0f;
@@ -532,7 +558,7 @@ class BackwardTile {
 
 }  // namespace
 
-float FastExp(float x) { return ExpCore<float, std::int32_t>(x); }
+float FastExp2(float x) { return Exp2Core<float, std::int32_t>(x); }
 
 Rasterizer::Rasterizer(RasterOptions options)
     : options_(options),
@@ -541,8 +567,9 @@ Rasterizer::Rasterizer(RasterOptions options)
   // The backward pass divides by 1 − α, so α must stay below 1.
   Require(options_.max_alpha > 0.0f && options_.max_alpha < 1.0f, "splat.raster.max_alpha",
           "must be in (0, 1)");
-  Require(options_.min_alpha >= 0.0f && options_.min_alpha <= options_.max_alpha,
-          "splat.raster.min_alpha", "must be in [0, max_alpha]");
+  // min_alpha > 0 keeps o = 0 out of the lists (the backward pass divides by o).
+  Require(options_.min_alpha > 0.0f && options_.min_alpha <= options_.max_alpha,
+          "splat.raster.min_alpha", "must be in (0, max_alpha]");
   Require(options_.min_transmittance >= 0.0f && options_.min_transmittance < 1.0f,
           "splat.raster.min_transmittance", "must be in [0, 1)");
   Require(options_.saturation_transmittance >= 0.0f && options_.saturation_transmittance < 1.0f,
@@ -568,15 +595,17 @@ void Rasterizer::PackRecords(const ProjectedGaussians& g) {
       GaussianRecord& rec = records_[r];
       rec.u = g.mean2d[2 * i];
       rec.v = g.mean2d[2 * i + 1];
-      rec.a = -0.5f * g.conic[3 * i];
-      rec.b = -g.conic[3 * i + 1];
-      rec.c = -0.5f * g.conic[3 * i + 2];
+      constexpr float kLog2e = 1.44269504088896341f;
+      rec.a = -0.5f * kLog2e * g.conic[3 * i];
+      rec.b = -kLog2e * g.conic[3 * i + 1];
+      rec.c = -0.5f * kLog2e * g.conic[3 * i + 2];
       rec.opacity = g.opacity[i];
+      rec.log2_opacity = std::log2(g.opacity[i]);
       for (int ch = 0; ch < 3; ++ch) rec.rgb[ch] = g.rgb[3 * i + ch];
       rec.depth = g.depth[i];
       rec.power_limit = IsPositiveDefinite(g.conic[3 * i], g.conic[3 * i + 1], g.conic[3 * i + 2])
                             ? std::numeric_limits<float>::infinity()
-                            : 0.0f;
+                            : rec.log2_opacity;
     }
   });
 }

@@ -7,7 +7,7 @@
 //   d = (u − x, v − y),  power = −½(A dx² + C dy²) − B dx dy;  skip if power > 0 (only
 //   for conics that are not positive definite: for the others power ≤ 0 holds exactly and
 //   a float rounding just above 0 next to the mean must not drop the pixel);
-//   G = FastExp(power),  α = min(max_alpha, o·G);  skip if α < min_alpha;
+//   o·G = FastExp2(log₂e·power + log₂ o),  α = min(max_alpha, o·G);  skip if α < min_alpha;
 //   T' = T(1 − α);  if T' < min_transmittance stop (this Gaussian is not added);
 //   C += α T c,  D += α T z,  T = T';  if T < saturation_transmittance stop (an option for
 //   alpha tests; 0 by default).
@@ -39,11 +39,11 @@
 
 namespace mgso::splat {
 
-// e^x for x ≤ 0 (inputs below −87 give e^−87): range reduction x = n ln 2 + r, |r| ≤ ½ ln 2,
-// and a degree-5 polynomial for e^r; relative error below 1e-6 (measured ~3e-7).
-// The rasterizer's forward and backward use exactly this function (in SIMD form), so the
-// skip and clamp decisions agree between them. FastExp(0) == 1 exactly.
-float FastExp(float x);
+// 2^x for x ≤ 0 (inputs below −126 give 2^−126): range reduction x = n + r, |r| ≤ ½, and a
+// degree-5 polynomial for 2^r; relative error below 1e-6 (measured ~3e-7). The
+// rasterizer's forward and backward use exactly this function (in SIMD form), so the skip
+// and clamp decisions agree between them. FastExp2(0) == 1 exactly.
+float FastExp2(float x);
 
 // A > 0, C > 0 and AC − B² > 0 (in float).
 inline bool IsPositiveDefinite(float a, float b, float c) {
@@ -76,14 +76,17 @@ class Rasterizer {
   // (Renderer::SetNumThreads replaces both).
   void UsePool(ThreadPool* pool);
 
-  // Per depth rank: what the tile loops read, in one cache line.
+  // Per depth rank: what the tile loops read, in one cache line. The power is kept in base
+  // 2 with log₂ o added (power₂ = a dx² + b dx dy + c dy² + log₂ o = log₂(o·G)), so that one
+  // exponential gives o·G.
   struct alignas(64) GaussianRecord {
     float u, v;     // mean
-    float a, b, c;  // power = a dx² + b dx dy + c dy²: (−½A, −B, −½C)
+    float a, b, c;  // log₂e · (−½A, −B, −½C)
     float opacity;
+    float log2_opacity;
     float rgb[3];
     float depth;
-    float power_limit;  // +∞ for positive-definite conics, else 0 (see the rule above)
+    float power_limit;  // +∞ for positive-definite conics, else log₂ o (power ≤ 0, see above)
   };
 
  private:

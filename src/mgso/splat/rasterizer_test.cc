@@ -303,17 +303,18 @@ TEST(RasterizerReference, BackwardMatchesFiniteDifferences) {
   EXPECT_GT(nonzero, checked / 2);
 }
 
-TEST(Rasterizer, FastExpIsAccurate) {
+TEST(Rasterizer, FastExp2IsAccurate) {
   double worst = 0.0;
-  for (int k = 0; k <= 200000; ++k) {
-    const float x = -87.0f * static_cast<float>(k) / 200000.0f;
-    const double exact = std::exp(static_cast<double>(x));
-    worst = std::max(worst, std::abs(static_cast<double>(FastExp(x)) - exact) / exact);
+  for (int k = 0; k <= 400000; ++k) {
+    const float x = -126.0f * static_cast<float>(k) / 400000.0f;
+    const double exact = std::exp2(static_cast<double>(x));
+    worst = std::max(worst, std::abs(static_cast<double>(FastExp2(x)) - exact) / exact);
   }
   EXPECT_LT(worst, 1e-6);
-  EXPECT_EQ(FastExp(0.0f), 1.0f);
-  EXPECT_GT(FastExp(-1000.0f), 0.0f);
-  EXPECT_LT(FastExp(-1000.0f), 1e-37f);
+  EXPECT_EQ(FastExp2(0.0f), 1.0f);
+  EXPECT_EQ(FastExp2(-3.0f), 0.125f);
+  EXPECT_GT(FastExp2(-1000.0f), 0.0f);
+  EXPECT_LT(FastExp2(-1000.0f), 1e-37f);
 }
 
 TEST(Rasterizer, DeterministicForAnyThreadCount) {
@@ -564,6 +565,9 @@ TEST(Rasterizer, RejectsCompositingConstantsOutOfRange) {
   EXPECT_THROW(Rasterizer{o}, InputError);
   o = RasterOptions{};
   o.min_alpha = 0.995f;
+  EXPECT_THROW(Rasterizer{o}, InputError);
+  o = RasterOptions{};
+  o.min_alpha = 0.0f;  // would bin o = 0, and the backward pass divides by o
   EXPECT_THROW(Rasterizer{o}, InputError);
   o = RasterOptions{};
   o.min_transmittance = -1.0f;
