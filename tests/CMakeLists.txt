@@ -32,3 +32,5 @@ mgso_add_e2e_test(input_formats_test mgso::io mgso::camera opencv_core opencv_im
 mgso_add_e2e_test(train_command_test mgso::io mgso::image mgso::splat COST 30)
 mgso_add_e2e_test(eval_command_test mgso::eval mgso::image mgso::io)
 mgso_add_e2e_test(run_command_test mgso::eval mgso::io mgso::splat COST 40)
+mgso_add_e2e_test(stop_test mgso::io mgso::splat COST 40)
+mgso_add_e2e_test(bad_input_test mgso::image)

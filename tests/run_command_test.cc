@@ -189,12 +189,12 @@ TEST_F(RunCommandTest, InterruptStillWritesEveryOutput) {
   const auto result =
       RunCommand("timeout", {"--preserve-status", "-s", "INT", "3", MGSO_BINARY, "run",
                              seq.string(), "--output", out.string(), "--realtime"});
-  ASSERT_EQ(result.exit_code, 0) << result.output;
+  ASSERT_EQ(result.exit_code, 130) << result.output;  // 128 + SIGINT
   const nlohmann::json m = ReadJson(out / "metrics.json");
   EXPECT_TRUE(m["interrupted"].get<bool>());
-  // Some frames were read, not all (the count depends on the machine: a sanitizer build
-  // reads few in 3 s), and what was tracked of them is in the trajectory.
-  const int frames = m["frames"].get<int>();
+  // Some frames were processed, not all (the count depends on the machine: a sanitizer
+  // build reads few in 3 s), and what was tracked of them is in the trajectory.
+  const int frames = m["frames_processed"].get<int>();
   EXPECT_GT(frames, 0);
   EXPECT_LT(frames, 240);
   EXPECT_LE(static_cast<int>(io::ReadTumTrajectory(out / "trajectory.txt").size()), frames);

@@ -8,6 +8,7 @@ add_executable(mgso
   command_odometry.cc
   command_run.cc
   command_synth.cc
-  command_train.cc)
+  command_train.cc
+  interrupt.cc)
 target_include_directories(mgso PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(mgso PRIVATE mgso::util mgso::camera mgso::io mgso::synth mgso::system CLI11::CLI11 mgso_compile_options)

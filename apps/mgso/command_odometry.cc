@@ -1,7 +1,8 @@
 // mgso odometry DATASET [--output DIR] [--format F] [--calib FILE] [--config FILE]
 //                       [--set key=value]... [--deterministic]
 // Tracking only, no map: writes trajectory.txt, keyframes.txt, points.ply, metrics.json and
-// the effective config.yaml to DIR.
+// the effective config.yaml to DIR. Ctrl-C, SIGTERM or SIGHUP stops after the current frame
+// and still writes every output (exit status 128 + the signal; apps/mgso/interrupt.h).
 
 #include <cstdio>
 #include <filesystem>
@@ -9,14 +10,17 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "mgso/io/config.h"
 #include "mgso/io/open_dataset.h"
 #include "mgso/io/point_cloud_ply.h"
 #include "mgso/system/odometry_run.h"
+#include "mgso/system/output_folder.h"
 
 #include "apps/mgso/commands.h"
 #include "apps/mgso/config_args.h"
+#include "apps/mgso/interrupt.h"
 
 namespace mgso::app {
 namespace {
@@ -34,13 +38,18 @@ int RunOdometryCommand(const OdometryArgs& args) {
   config.Validate();
 
   auto dataset = io::OpenDataset(args.dataset, config.dataset);
-  const std::filesystem::path out(args.output);
-  std::filesystem::create_directories(out);
+  const InterruptScope interrupt;
+  const system::OutputFolder folder(args.output);
+  const std::filesystem::path& out = folder.path();
   io::WriteTextFileAtomic(out / "config.yaml", io::OptionsToYaml(config));
 
   ProgressReporter progress("odometry", dataset->size());
   const system::OdometryRunResult result =
-      system::RunOdometry(*dataset, config, args.deterministic, &progress);
+      system::RunOdometry(*dataset, config, args.deterministic, &progress, {}, interrupt.flag());
+  if (result.interrupted) {
+    spdlog::warn("{} after {} frames: writing what was processed", SignalName(interrupt.signal()),
+                 result.frames_read);
+  }
 
   io::WriteTextFileAtomic(out / "trajectory.txt",
                           system::FormatSegmentedTrajectory(result.trajectory));
@@ -52,6 +61,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
   metrics["dataset"] = args.dataset;
   metrics["format"] = dataset->info().format;
   metrics["frames"] = result.frames_read;
+  metrics["interrupted"] = result.interrupted;
   metrics["tracked_frames"] = result.stats.tracked_frames;
   metrics["unreadable_frames"] = result.unreadable_frames;
   metrics["keyframes"] = result.stats.keyframes;
@@ -78,7 +88,7 @@ int RunOdometryCommand(const OdometryArgs& args) {
                 metrics["ate_percent_of_path"].get<double>());
   }
   std::printf("wrote %s\n", out.string().c_str());
-  return kExitOk;
+  return interrupt.signal() != 0 ? InterruptedExitStatus(interrupt.signal()) : kExitOk;
 }
 
 }  // namespace

@@ -4,10 +4,11 @@
 // The whole MGSO system: tracking and online Gaussian mapping. Writes trajectory.txt,
 // keyframes.txt, tracking_latency.txt, map.ply, points.ply, metrics.json, config.yaml and
 // renders/ to DIR.
-// Ctrl-C stops the run and still writes every output for what was processed.
+// Ctrl-C, SIGTERM or SIGHUP stops the run and still writes every output for what was
+// processed (exit status 128 + the signal; apps/mgso/interrupt.h). Every output is written
+// atomically, and the folder is refused while another mgso runs in it
+// (mgso/system/output_folder.h).
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -24,35 +25,16 @@
 #include "mgso/io/open_dataset.h"
 #include "mgso/splat/splat_ply.h"
 #include "mgso/system/odometry_run.h"
+#include "mgso/system/output_folder.h"
 #include "mgso/system/run_outputs.h"
 #include "mgso/system/slam_run.h"
 
 #include "apps/mgso/commands.h"
 #include "apps/mgso/config_args.h"
+#include "apps/mgso/interrupt.h"
 
 namespace mgso::app {
 namespace {
-
-// The one piece of process-wide state: set by SIGINT, read by the run (signal handlers can
-// reach nothing else).
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void OnInterrupt(int /*signal*/) { g_interrupted.store(true); }
-
-// Installs OnInterrupt for the life of a run, then restores the previous handler.
-class InterruptScope {
- public:
-  InterruptScope() {
-    g_interrupted.store(false);
-    previous_ = std::signal(SIGINT, OnInterrupt);
-  }
-  ~InterruptScope() { std::signal(SIGINT, previous_); }
-  InterruptScope(const InterruptScope&) = delete;
-  InterruptScope& operator=(const InterruptScope&) = delete;
-
- private:
-  void (*previous_)(int) = SIG_DFL;
-};
 
 struct RunArgs {
   std::string dataset;
@@ -146,18 +128,27 @@ int RunRunCommand(const RunArgs& args) {
   options.realtime =
       !args.deterministic && args.realtime.value_or(RealtimeByDefault(dataset->info().format));
   options.fps = args.fps;
-  const std::filesystem::path out(args.output);
-  std::filesystem::create_directories(out);
+  // The handlers stay until the outputs are written: a signal while writing is a request
+  // like any other (a second one stops at once; every file is whole or absent).
+  InterruptScope interrupt;
+  const system::OutputFolder folder(args.output);
+  const std::filesystem::path& out = folder.path();
   io::WriteTextFileAtomic(out / "config.yaml", io::OptionsToYaml(config));
 
   system::SlamRunResult result;
   {
-    InterruptScope interrupt;
-    options.stop = &g_interrupted;
+    options.stop = interrupt.flag();
     ProgressReporter progress("run", dataset->size());
     result = system::RunSlam(*dataset, config, options, &progress);
   }
-  if (result.interrupted) spdlog::warn("interrupted: writing what was processed");
+  // Frames the run got to: tracked, dropped in real time, or passed over by the initializer
+  // (frames_read also counts those still queued when a stop came).
+  const int frames_processed =
+      result.frames_tracked_in + result.dropped_frames + result.initializer_skipped_frames;
+  if (result.interrupted) {
+    spdlog::warn("{} after {} frames: writing what was processed", SignalName(interrupt.signal()),
+                 frames_processed);
+  }
 
   io::WriteTextFileAtomic(out / "trajectory.txt",
                           system::FormatSegmentedTrajectory(result.trajectory));
@@ -170,8 +161,6 @@ int RunRunCommand(const RunArgs& args) {
   // The frames' exposures relative to the map's colours: what a render must be compared at.
   if (config.mapping.exposure != "off") {
     io::WriteTextFileAtomic(out / "exposure.txt", eval::FormatExposures(result.map_exposures));
-  } else {
-    std::filesystem::remove(out / "exposure.txt");  // a previous run's would not apply
   }
   const std::uintmax_t map_bytes = std::filesystem::file_size(out / "map.ply");
 
@@ -185,6 +174,7 @@ int RunRunCommand(const RunArgs& args) {
     metrics["psnr_db"] = metrics["render_eval"]["psnr_db"];
     metrics["ssim"] = metrics["render_eval"]["ssim"];
   }
+  metrics["frames_processed"] = frames_processed;
   metrics["peak_rss_mb"] = PeakRssMb();
   io::WriteTextFileAtomic(out / "metrics.json", metrics.dump(2) + "\n");
 
@@ -192,7 +182,7 @@ int RunRunCommand(const RunArgs& args) {
       "frames %d (dropped %d, %d passed over while initializing), keyframes %d, tracking %.0f fps, "
       "%d mapping iterations, "
       "%d Gaussians (%.2f MB), %.1f s\n",
-      result.frames_read, result.dropped_frames, result.initializer_skipped_frames,
+      frames_processed, result.dropped_frames, result.initializer_skipped_frames,
       result.odometry_stats.keyframes, result.tracking_fps, result.mapping_iterations,
       result.map.size(), static_cast<double>(map_bytes) / 1e6, result.wall_s);
   std::printf(
@@ -211,7 +201,7 @@ int RunRunCommand(const RunArgs& args) {
                 metrics["ssim"].get<double>());
   }
   std::printf("wrote %s\n", out.string().c_str());
-  return kExitOk;
+  return interrupt.signal() != 0 ? InterruptedExitStatus(interrupt.signal()) : kExitOk;
 }
 
 }  // namespace
@@ -229,9 +219,11 @@ Command RegisterRunCommand(CLI::App& app) {
       "tracker cannot keep up with (default for video and camera input)");
   sub->add_option("--fps", args->fps,
                   "real-time rate (default: the dataset's timestamps), and the frame rate of "
-                  "inputs without timestamps (image folders)");
+                  "inputs without timestamps (image folders)")
+      ->check(InRange(kMinRateHz, kMaxRateHz));
   sub->add_option("--final-iterations", args->final_iterations,
-                  "training iterations after the last frame (default run.final_iterations)");
+                  "training iterations after the last frame (default run.final_iterations)")
+      ->check(NonNegativeInteger());
   sub->add_flag("--deterministic", args->deterministic,
                 "one thread, fixed training iterations per frame: results repeat bit for bit");
   return {sub, [args] { return RunRunCommand(*args); }};

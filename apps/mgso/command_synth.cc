@@ -16,9 +16,11 @@
 #include "mgso/synth/synth_options.h"
 #include "mgso/util/options.h"
 #include "mgso/util/progress.h"
+#include "mgso/util/thread_pool.h"
 #include "mgso/util/timer.h"
 
 #include "apps/mgso/commands.h"
+#include "apps/mgso/config_args.h"
 
 namespace mgso::app {
 namespace {
@@ -102,11 +104,14 @@ Command RegisterSynthCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--width", cli.width, "image width")->capture_default_str();
   sub->add_option("--height", cli.height, "image height")->capture_default_str();
-  sub->add_option("--fps", cli.fps, "frame rate")->capture_default_str();
+  sub->add_option("--fps", cli.fps, "frame rate")
+      ->capture_default_str()
+      ->check(InRange(0.01, 1000.0));
   sub->add_option("--seed", cli.seed, "seed of textures, layout details, trajectory and noise")
       ->capture_default_str();
   sub->add_option("--threads", cli.threads, "worker threads (0: one per core)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(0, kMaxThreads));
   sub->add_flag("--exposure-changes", cli.photometric.exposure_changes,
                 "vary the exposure time smoothly (recorded in times.txt)");
   sub->add_flag("--vignette", cli.photometric.vignette, "radial vignetting (writes vignette.png)");

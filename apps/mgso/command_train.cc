@@ -2,6 +2,8 @@
 //                    [--scale S] [--eval-every K] [--config FILE] [--set key=value]...
 // Offline 3DGS training on a posed dataset: writes map.ply (standard 3DGS layout),
 // metrics.json, renders/ (held-out renders beside their ground truth) and config.yaml.
+// Ctrl-C, SIGTERM or SIGHUP stops after the current iteration and writes the map as it is
+// (a checkpoint) and its metrics (exit status 128 + the signal; apps/mgso/interrupt.h).
 
 #include <cstdio>
 #include <filesystem>
@@ -9,15 +11,18 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include "mgso/image/image_io.h"
 #include "mgso/io/config.h"
 #include "mgso/io/open_dataset.h"
 #include "mgso/splat/splat_ply.h"
+#include "mgso/system/output_folder.h"
 #include "mgso/system/train_run.h"
 
 #include "apps/mgso/commands.h"
 #include "apps/mgso/config_args.h"
+#include "apps/mgso/interrupt.h"
 
 namespace mgso::app {
 namespace {
@@ -60,11 +65,13 @@ nlohmann::json Metrics(const TrainArgs& args, const system::TrainConfig& config,
   metrics["gaussians"] = result.gaussians.size();
   metrics["map_bytes"] = map_bytes;
   metrics["map_mb"] = static_cast<double>(map_bytes) / 1e6;  // 10^6 bytes
-  metrics["iterations"] = config.iterations;
+  metrics["iterations"] = result.iterations;
+  metrics["iterations_asked"] = config.iterations;
+  metrics["interrupted"] = result.interrupted;
   metrics["train_s"] = result.train_s;
-  metrics["iterations_per_s"] = result.train_s > 0 ? config.iterations / result.train_s : 0.0;
+  metrics["iterations_per_s"] = result.train_s > 0 ? result.iterations / result.train_s : 0.0;
   metrics["ms_per_iteration"] =
-      config.iterations > 0 ? 1e3 * result.train_s / config.iterations : 0.0;
+      result.iterations > 0 ? 1e3 * result.train_s / result.iterations : 0.0;
   metrics["final_loss"] = result.final_loss;
   metrics["scene_extent"] = result.scene_extent;
   // "times": trained and evaluated at each frame's recorded exposure (option exposure).
@@ -99,14 +106,21 @@ int RunTrainCommand(const TrainArgs& args) {
   config.Validate();
 
   auto dataset = io::OpenDataset(args.dataset, config.dataset);
-  const std::filesystem::path out(args.output);
+  const InterruptScope interrupt;
+  const system::OutputFolder folder(args.output);
+  const std::filesystem::path& out = folder.path();
   std::filesystem::create_directories(out / "renders");
   io::WriteTextFileAtomic(out / "config.yaml", io::OptionsToYaml(config));
 
   ProgressReporter::Options progress_options;
   progress_options.unit = "it";
   ProgressReporter progress("train", config.iterations, progress_options, stderr);
-  const system::TrainRunResult result = system::RunTraining(*dataset, config, &progress);
+  const system::TrainRunResult result =
+      system::RunTraining(*dataset, config, &progress, interrupt.flag());
+  if (result.interrupted) {
+    spdlog::warn("{} after {} iterations: writing the map as it is", SignalName(interrupt.signal()),
+                 result.iterations);
+  }
 
   splat::WriteSplatPly(out / "map.ply", result.gaussians);
   for (std::size_t k = 0; k < result.renders.size(); ++k) {
@@ -122,11 +136,11 @@ int RunTrainCommand(const TrainArgs& args) {
   if (metrics.contains("psnr")) {
     std::printf(
         "%d iterations in %.1f s (%.1f it/s), %d Gaussians, held-out PSNR %.2f dB, SSIM %.4f\n",
-        config.iterations, result.train_s, metrics["iterations_per_s"].get<double>(),
+        result.iterations, result.train_s, metrics["iterations_per_s"].get<double>(),
         result.gaussians.size(), metrics["psnr"].get<double>(), metrics["ssim"].get<double>());
   }
   std::printf("wrote %s\n", out.string().c_str());
-  return kExitOk;
+  return interrupt.signal() != 0 ? InterruptedExitStatus(interrupt.signal()) : kExitOk;
 }
 
 }  // namespace
@@ -137,13 +151,16 @@ Command RegisterTrainCommand(CLI::App& app) {
       "train", "Train a 3D Gaussian Splatting map on a posed dataset (ground-truth poses)");
   sub->add_option("dataset", args->dataset, "dataset folder")->required();
   sub->add_option("--output,-o", args->output, "output folder")->required();
-  sub->add_option("--iterations", args->iterations, "training iterations (default 3000)");
+  sub->add_option("--iterations", args->iterations, "training iterations (default 3000)")
+      ->check(NonNegativeInteger());
   sub->add_option("--init", args->init,
                   "initialization: depth (the dataset's depth images), random, or a .ply "
                   "point cloud / 3DGS map (default depth)");
-  sub->add_option("--scale", args->scale, "image scale 1/n, e.g. 0.5 (default 1)");
+  sub->add_option("--scale", args->scale, "image scale 1/n, e.g. 0.5 (default 1)")
+      ->check(InRange(system::kMinTrainScale, 1.0));
   sub->add_option("--eval-every", args->eval_every,
-                  "hold out every K-th frame for evaluation (default 8; 0: none)");
+                  "hold out every K-th frame for evaluation (default 8; 0: none)")
+      ->check(NonNegativeInteger());
   AddConfigOptions(sub, &args->config);
   return {sub, [args] { return RunTrainCommand(*args); }};
 }

@@ -2,16 +2,47 @@
 // The configuration options every dataset command takes: --format, --calib, --config and
 // --set, and how they build the command's effective configuration.
 
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <CLI/App.hpp>
+#include <CLI/Validators.hpp>
 
 #include "mgso/io/config.h"
 #include "mgso/io/dataset_options.h"
 #include "mgso/util/options.h"
 
 namespace mgso::app {
+
+// Frame rates a command line may give (--fps): outside them a rate is a typo, and one near 0
+// would make a real-time run wait for ever between frames.
+inline constexpr double kMinRateHz = 0.01;
+inline constexpr double kMaxRateHz = 10000.0;
+
+// Option checks whose messages say what is wanted: "--fps: must be from 0.01 to 10000, got 0"
+// (CLI11's own print every bound with six decimals, and DBL_MAX in full).
+inline CLI::Validator InRange(double low, double high) {
+  return CLI::Validator(
+      [low, high](std::string& text) -> std::string {
+        double value = 0.0;
+        const bool ok = CLI::detail::lexical_cast(text, value) && value >= low && value <= high;
+        if (ok) return {};
+        std::ostringstream problem;
+        problem << "must be from " << low << " to " << high << ", got " << text;
+        return problem.str();
+      },
+      "");
+}
+inline CLI::Validator NonNegativeInteger() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        long long value = 0;
+        if (CLI::detail::lexical_cast(text, value) && value >= 0) return {};
+        return "must be a non-negative whole number, got " + text;
+      },
+      "");
+}
 
 struct ConfigArgs {
   std::string format;
@@ -41,7 +72,8 @@ inline void AddDatasetOptions(CLI::App* sub, ConfigArgs* args, bool with_fps = t
   if (with_fps) {
     sub->add_option("--fps", args->fps,
                     "frame rate of inputs without timestamps (image folders, DSO and KITTI "
-                    "folders without times.txt); a video's rate instead of the container's");
+                    "folders without times.txt); a video's rate instead of the container's")
+        ->check(InRange(kMinRateHz, kMaxRateHz));
   }
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,13 @@ int RunMain(int argc, char** argv) {
     return kExitUsage;
   } catch (const mgso::InputError& e) {
     std::fprintf(stderr, "mgso: error: %s\n", e.what());
+    return kExitFailure;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that the library did not check itself (a name over 255 bytes, a
+    // file where a folder is needed): the user's mistake, reported with the path and reason.
+    const std::string path = e.path1().empty() ? "a path" : e.path1().string();
+    std::fprintf(stderr, "mgso: error: %s\n",
+                 mgso::EscapeNonPrintable(path + ": " + e.code().message()).c_str());
     return kExitFailure;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mgso: internal error: %s\n", e.what());

@@ -1,7 +1,7 @@
 # The undistorter's remap is its own bilinear loop and the vignette is read through
 # mgso::image, so the library itself needs no OpenCV.
 mgso_add_library(NAME camera
-  SRCS camera_file.cc camera_models.cc photometric_calibration.cc pinhole_camera.cc
+  SRCS camera_file.cc camera_limits.cc camera_models.cc photometric_calibration.cc pinhole_camera.cc
        undistorter.cc
   DEPS mgso::util mgso::image Eigen3::Eigen)
 

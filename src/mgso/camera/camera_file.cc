@@ -9,7 +9,9 @@
 #include <sstream>
 #include <vector>
 
+#include "mgso/camera/camera_limits.h"
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 
 namespace mgso {
 namespace {
@@ -78,14 +80,12 @@ class CameraFileParser {
   }
 
   void ReadLines() {
-    std::ifstream file(path_);
-    if (!file) throw InputError(path_, "cannot be opened");
+    std::istringstream file(ReadFileChecked(path_, kMaxSettingsFileBytes));
     std::string line;
     while (static_cast<int>(lines_.size()) < kNumLines && std::getline(file, line)) {
       if (!line.empty() && line.back() == '\r') line.pop_back();
       lines_.push_back(Tokenize(line));
     }
-    if (file.bad()) throw InputError(path_, "cannot be read");
     for (int i = 0; i < kNumLines; ++i) {
       const int number = i + 1;
       if (i >= static_cast<int>(lines_.size())) {
@@ -130,6 +130,8 @@ class CameraFileParser {
       }
       size[i] = *value;
     }
+    const std::optional<std::string> problem = ImageSizeProblem(size[0], size[1]);
+    if (problem) Fail(line, *problem);
     return {size[0], size[1]};
   }
 
@@ -147,6 +149,9 @@ class CameraFileParser {
       problem << "focal lengths must be positive, got fx=" << params[0] << " fy=" << params[1];
       Fail(line, problem.str());
     }
+    const std::optional<std::string> problem =
+        FocalLengthProblem(params[0], params[1], width, height);
+    if (problem) Fail(line, *problem);
   }
 
   Camera ParseModel(int width, int height) const {

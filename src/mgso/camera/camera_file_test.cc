@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "mgso/testing/expect_error.h"
 #include "mgso/testing/temp_dir.h"
 #include "mgso/util/error.h"
 
@@ -174,6 +175,13 @@ TEST_F(CameraFileTest, MalformedFilesNameFileAndLine) {
   ExpectError(model + "\n752 480\n", 3, "missing line 3 (the file has 2)");
   ExpectError(model + "\n752 480\ncrop\n", 4, "missing line 4");
   ExpectError(model + "\n\ncrop\n640 480\n", 2, "empty line");
+  // Absurd values: fx=1e300 tracked 0 frames without a word; 10^6 x 10^6 pixels cannot be
+  // allocated.
+  ExpectError("Pinhole 1e300 500 320 240 0\n752 480\ncrop\n640 480\n", 1,
+              "focal lengths fx=1e+300 fy=500 are not those of a 752x480 image");
+  ExpectError("Pinhole 500 0.5 320 240 0\n752 480\ncrop\n640 480\n", 1, "not those of");
+  ExpectError(model + "\n1000000 1000000\ncrop\n640 480\n", 2, "each side must be in [1, 65536]");
+  ExpectError(model + "\n60000 60000\ncrop\n640 480\n", 2, "more than 268435456 pixels");
 }
 
 TEST_F(CameraFileTest, UnreadableFile) {
@@ -184,8 +192,13 @@ TEST_F(CameraFileTest, UnreadableFile) {
   } catch (const InputError& error) {
     EXPECT_EQ(error.source(), path);
     EXPECT_EQ(error.line(), 0);
-    EXPECT_NE(std::string(error.what()).find("cannot be opened"), std::string::npos);
+    EXPECT_NE(std::string(error.what()).find("does not exist"), std::string::npos);
   }
+  // /dev/zero never ends (it hung, growing 400 MB/s), a folder is no file.
+  ::mgso::testing::ExpectInputError([] { ReadDsoCameraFile("/dev/zero"); },
+                                    {"/dev/zero", "not a regular file"});
+  ::mgso::testing::ExpectInputError([&] { ReadDsoCameraFile(dir_.path().string()); },
+                                    {"is a folder"});
 }
 
 TEST_F(CameraFileTest, WriteThenReadRoundTrips) {

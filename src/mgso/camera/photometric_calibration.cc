@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <string_view>
 
 #include "mgso/image/image_io.h"
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 
 namespace mgso {
 namespace {
@@ -16,8 +16,7 @@ namespace {
 constexpr int kNumRawValues = 256;  // 8-bit images.
 
 std::vector<float> ReadResponseFile(const std::string& path) {
-  std::ifstream file(path);
-  if (!file) throw InputError(path, "cannot be opened");
+  std::istringstream file(ReadFileChecked(path, kMaxSettingsFileBytes));
   std::string line;
   if (!std::getline(file, line)) {
     throw InputError(path, 1, "empty file; expected one line of at least 256 increasing values");

@@ -187,7 +187,14 @@ TEST_F(PhotometricCalibrationTest, BadResponseFiles) {
     FAIL();
   } catch (const InputError& error) {
     EXPECT_EQ(error.source(), missing);
-    EXPECT_NE(std::string(error.what()).find("cannot be opened"), std::string::npos);
+    EXPECT_NE(std::string(error.what()).find("does not exist"), std::string::npos);
+  }
+  // A device (which never ends) is refused before any read.
+  try {
+    PhotometricCalibration::Load("/dev/zero", "");
+    FAIL();
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("not a regular file"), std::string::npos);
   }
 }
 

@@ -2,10 +2,10 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 
 namespace mgso::eval {
 
@@ -25,8 +25,7 @@ std::string FormatExposures(const std::vector<FrameExposure>& exposures) {
 }
 
 std::vector<FrameExposure> ReadExposures(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string(), "cannot open the exposure file");
+  std::istringstream in(ReadFileChecked(path, kMaxTextFileBytes));
   std::vector<FrameExposure> exposures;
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {

@@ -94,7 +94,8 @@ FeatureMap NormalizeChannels(const FeatureMap& map) {
 
 void LpipsOptions::Validate() const {
   Require(input == "3dgs" || input == "lpips", "lpips.input", "must be 3dgs or lpips");
-  Require(num_threads >= 0, "lpips.num_threads", "must be non-negative");
+  Require(num_threads >= 0 && num_threads <= kMaxThreads, "lpips.num_threads",
+          "must be in [0, " + std::to_string(kMaxThreads) + "]");
 }
 
 FeatureMap Conv2d(const FeatureMap& input, const ConvWeights& conv, ThreadPool* pool) {

@@ -366,7 +366,7 @@ TEST(LpipsWeightsFile, MalformedFilesAreErrorsNamingTheFile) {
   EXPECT_NO_THROW(ReadLpipsWeights(path));  // the extra tensor is skipped
 
   ExpectInputError([&] { ReadLpipsWeights(dir.path() / "missing.lpips"); },
-                   {"missing.lpips", "cannot open"});
+                   {"missing.lpips", "does not exist"});
   WriteRaw(path, "PK\x03\x04 a zip\n", 10);
   ExpectInputError([&] { ReadLpipsWeights(path); }, {"w.lpips", "not an MGSO LPIPS weight file"});
   WriteRaw(path, "mgso_lpips 1\nnet resnet\nend_header\n", 0);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 #include "mgso/util/random.h"
 
 namespace mgso::eval {
@@ -187,6 +188,7 @@ std::vector<int> LpipsTapChannels(LpipsNet net) {
 
 LpipsWeights ReadLpipsWeights(const std::filesystem::path& path) {
   const std::string source = path.string();
+  CheckReadableFile(path, MaxInMemoryFileBytes());
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(source, "cannot open the LPIPS weight file");
   const Header header = ReadHeader(in, source);

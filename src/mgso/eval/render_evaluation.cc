@@ -8,6 +8,7 @@
 #include "mgso/camera/undistorter.h"
 #include "mgso/eval/image_metrics.h"
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 #include "mgso/util/options.h"
 
 namespace mgso::eval {
@@ -186,10 +187,10 @@ RenderEvaluation EvaluateRenders(io::Dataset& dataset, const splat::Gaussians& m
 }
 
 MapSize ReadMapSize(const std::filesystem::path& map_ply) {
+  MapSize size;
+  size.bytes = CheckReadableFile(map_ply, MaxInMemoryFileBytes());
   std::ifstream in(map_ply, std::ios::binary);
   if (!in) throw InputError(map_ply.string(), "cannot open the map");
-  MapSize size;
-  size.bytes = std::filesystem::file_size(map_ply);
   std::string line;
   for (int n = 0; n < 200 && std::getline(in, line); ++n) {
     if (line.rfind("end_header", 0) == 0) break;

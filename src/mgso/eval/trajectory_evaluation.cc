@@ -1,6 +1,7 @@
 #include "mgso/eval/trajectory_evaluation.h"
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -59,7 +60,8 @@ void CombineStatistics(TrajectoryEvaluation* evaluation) {
 
 std::vector<io::TimedPose> ReadReferenceTrajectory(const std::filesystem::path& path,
                                                    std::string* source) {
-  if (std::filesystem::is_directory(path)) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
     const std::unique_ptr<io::Dataset> dataset = io::OpenDataset(path, io::DatasetOptions{});
     if (dataset->ground_truth().empty()) {
       throw InputError(path.string(), "the dataset has no ground-truth trajectory");
@@ -67,7 +69,7 @@ std::vector<io::TimedPose> ReadReferenceTrajectory(const std::filesystem::path& 
     *source = dataset->info().ground_truth_source;
     return dataset->ground_truth();
   }
-  if (!std::filesystem::exists(path)) {
+  if (!std::filesystem::exists(path, ec) && ec.value() != ELOOP) {
     throw InputError(path.string(), "no such ground-truth file or dataset folder");
   }
   *source = path.string();
@@ -84,8 +86,10 @@ void TrajectoryEvalOptions::Validate() const {
   Require(rpe_unit == "frames" || rpe_unit == "seconds", "eval.rpe_unit",
           "must be frames or seconds");
   if (rpe_unit == "frames") {
-    Require(rpe_delta >= 1.0 && rpe_delta == std::round(rpe_delta), "eval.rpe_delta",
-            "must be a whole number of frames, at least 1");
+    // The pair distance is an int frame count: 2^31 would wrap (and became 1).
+    Require(rpe_delta >= 1.0 && rpe_delta <= std::numeric_limits<int>::max() &&
+                rpe_delta == std::round(rpe_delta),
+            "eval.rpe_delta", "must be a whole number of frames from 1 to 2147483647");
   } else {
     Require(rpe_delta > 0.0 && std::isfinite(rpe_delta), "eval.rpe_delta",
             "must be a positive number of seconds");

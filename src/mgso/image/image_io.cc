@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mgso/image/opencv_bridge.h"
+#include "mgso/util/atomic_file.h"
 
 namespace mgso {
 namespace {
@@ -71,11 +72,9 @@ void WriteEncoded(const std::filesystem::path& path, const cv::Mat& mat) {
   } catch (const cv::Exception& e) {
     throw InputError(path.string(), std::string("cannot encode image: ") + e.what());
   }
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path.string(), "cannot be opened for writing");
-  out.write(reinterpret_cast<const char*>(bytes.data()),
-            static_cast<std::streamsize>(bytes.size()));
-  if (!out) throw InputError(path.string(), "write failed");
+  // Whole or absent after any stop (mgso/util/atomic_file.h).
+  WriteFileAtomic(path,
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace

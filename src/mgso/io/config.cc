@@ -6,7 +6,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "mgso/util/atomic_file.h"
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 
 namespace mgso::io {
 namespace {
@@ -100,39 +102,12 @@ std::string FlatOptionsToYaml(const std::vector<std::pair<std::string, std::stri
   return out.str();
 }
 
-std::string ReadTextFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "file does not exist");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "cannot be opened");
-  // One read sized from the file (a growing stream buffer copies large maps many times).
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (!ec && size > 0) {
-    std::string text(static_cast<std::size_t>(size), '\0');
-    in.read(text.data(), static_cast<std::streamsize>(size));
-    if (in.bad() || static_cast<std::uintmax_t>(in.gcount()) != size) {
-      throw InputError(path.string(), "read failed");
-    }
-    return text;
-  }
-  std::ostringstream buffer;  // size unknown (a pipe, a special file): read to the end
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError(path.string(), "read failed");
-  return buffer.str();
+std::string ReadTextFile(const std::filesystem::path& path, std::uintmax_t max_bytes) {
+  return ReadFileChecked(path, max_bytes);
 }
 
 void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(temporary.string(), "cannot be opened for writing");
-    out << text;
-    out.flush();
-    if (!out) throw InputError(temporary.string(), "write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) throw InputError(path.string(), "cannot be written: " + ec.message());
+  WriteFileAtomic(path, text);
 }
 
 }  // namespace mgso::io

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "mgso/util/file_read.h"
 #include "mgso/util/options.h"
 
 namespace mgso::io {
@@ -38,15 +39,17 @@ std::string OptionsToYaml(const Options& options) {
   return FlatOptionsToYaml(FlattenOptions(options));
 }
 
-// Reads a whole text file; InputError naming the file if it cannot be read.
-std::string ReadTextFile(const std::filesystem::path& path);
-// Writes through a temporary file and a rename, so an existing file is never left half
-// written.
+// Reads a whole text file; InputError naming the file if it cannot be read, is not a regular
+// file (a folder, /dev/zero) or is larger than max_bytes (mgso/util/file_read.h).
+std::string ReadTextFile(const std::filesystem::path& path,
+                         std::uintmax_t max_bytes = kMaxTextFileBytes);
+// Whole or absent after any stop, even a SIGKILL or a power loss (WriteFileAtomic,
+// mgso/util/atomic_file.h).
 void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& text);
 
 template <OptionsGroup Options>
 void LoadOptionsYaml(const std::filesystem::path& path, Options& options) {
-  ApplyOptionsYamlText(ReadTextFile(path), path.string(), options);
+  ApplyOptionsYamlText(ReadTextFile(path, kMaxSettingsFileBytes), path.string(), options);
 }
 
 }  // namespace mgso::io

@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 #include <string_view>
 
+#include "mgso/camera/camera_limits.h"
 #include "mgso/io/config.h"
 #include "mgso/io/euroc_files.h"
 #include "mgso/io/text_lines.h"
@@ -34,13 +37,15 @@ std::optional<CalibrationFile> FindCalibrationFile(const std::filesystem::path& 
                                                    const DatasetOptions& options) {
   std::error_code ec;
   if (!options.calibration.empty()) {
-    if (!std::filesystem::exists(options.calibration, ec)) {
+    if (!std::filesystem::exists(options.calibration, ec) && ec.value() != ELOOP) {
       throw InputError(options.calibration, "calibration file does not exist");
     }
     return CalibrationFile{ReadDsoCameraFile(options.calibration), options.calibration};
   }
+  // Anything named camera.txt is read (and its problem reported): a symlink loop or a folder
+  // there is not "no calibration".
   const std::filesystem::path beside = folder / "camera.txt";
-  if (std::filesystem::is_regular_file(beside, ec)) {
+  if (std::filesystem::exists(std::filesystem::symlink_status(beside, ec))) {
     return CalibrationFile{ReadDsoCameraFile(beside.string()), beside.string()};
   }
   return std::nullopt;
@@ -74,6 +79,10 @@ std::optional<CalibrationFile> CalibrationFromOptions(const DatasetOptions& opti
              " px, principal point at the centre)";
   } else {
     return std::nullopt;
+  }
+  if (const std::optional<std::string> problem =
+          FocalLengthProblem(params[0], params[1], width, height)) {
+    throw InputError(source, *problem);
   }
   const bool distorted = params.size() == 8;
   std::optional<CameraModel> model =
@@ -147,6 +156,17 @@ void RequireIncreasingTimestamp(double previous, double t, const std::string& so
   if (t < previous) {
     throw InputError(source, line, "timestamp goes back in time from the previous frame's");
   }
+}
+
+void RequirePlausiblePosition(double x, double y, double z, const std::string& source, int line) {
+  if (std::abs(x) <= kMaxPositionMeters && std::abs(y) <= kMaxPositionMeters &&
+      std::abs(z) <= kMaxPositionMeters) {
+    return;
+  }
+  std::ostringstream problem;
+  problem << "position " << x << " " << y << " " << z << " is beyond " << kMaxPositionMeters
+          << " m of the origin (a corrupt value?)";
+  throw InputError(source, line, problem.str());
 }
 
 }  // namespace mgso::io

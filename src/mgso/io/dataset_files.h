@@ -59,4 +59,10 @@ double MeasuredFps(const std::vector<double>& timestamps, double fallback);
 // a repeated or backward timestamp breaks association and real-time pacing).
 void RequireIncreasingTimestamp(double previous, double t, const std::string& source, int line);
 
+// Positions of trajectories and ground truth beyond a million kilometres are a corrupt value,
+// not a place: their squares overflow the alignment (1e308 read as "collinear poses").
+inline constexpr double kMaxPositionMeters = 1e9;
+// Throws InputError(source, line, ...) unless every coordinate is within kMaxPositionMeters.
+void RequirePlausiblePosition(double x, double y, double z, const std::string& source, int line);
+
 }  // namespace mgso::io

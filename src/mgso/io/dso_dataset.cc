@@ -1,6 +1,9 @@
 #include "mgso/io/dso_dataset.h"
 
 #include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,14 +26,44 @@ struct FrameTime {
   std::optional<double> exposure_ms;
 };
 
-// times.txt: one "id timestamp [exposure_ms]" line per image, in image order.
-std::vector<FrameTime> ReadTimes(const std::filesystem::path& path, std::size_t num_images,
+// The frame number in an image's name: the digits that end its stem ("00042.png",
+// "frame_42.jpg" -> 42), or nullopt when it has none.
+std::optional<long long> ImageNumber(const std::string& image_name) {
+  const std::string stem = std::filesystem::path(image_name).stem().string();
+  std::size_t first = stem.size();
+  while (first > 0 && std::isdigit(static_cast<unsigned char>(stem[first - 1]))) --first;
+  if (first == stem.size() || stem.size() - first > 18) return std::nullopt;
+  return std::stoll(stem.substr(first));
+}
+
+// A line's id must name its image: one missing image and a different missing line would
+// otherwise shift every later timestamp by a frame without a word. Images without a number in
+// their names are matched by order alone (as DSO does).
+void RequireIdMatchesImage(const std::string& id, const std::string& image_name,
+                           const std::string& source, int line_number) {
+  const std::optional<long long> number = ImageNumber(image_name);
+  if (!number) return;
+  long long value = -1;
+  const auto [end, error] = std::from_chars(id.data(), id.data() + id.size(), value);
+  if (error == std::errc() && end == id.data() + id.size() && value == *number) return;
+  throw InputError(source, line_number,
+                   "id '" + id + "' does not match the image it times, " +
+                       std::filesystem::path(image_name).filename().string() +
+                       " (lines pair with the sorted images one by one; is an image or a line "
+                       "missing?)");
+}
+
+// times.txt: one "id timestamp [exposure_ms]" line per image, in image order, each id the
+// number of its image's name.
+std::vector<FrameTime> ReadTimes(const std::filesystem::path& path,
+                                 const std::vector<std::string>& image_names,
                                  const std::string& images_source) {
   const std::string source = path.string();
   const std::vector<TextLine> lines = SplitDataLines(ReadTextFile(path));
-  if (lines.size() != num_images) {
+  if (lines.size() != image_names.size()) {
     throw InputError(source, "has " + std::to_string(lines.size()) + " lines for " +
-                                 std::to_string(num_images) + " images in " + images_source +
+                                 std::to_string(image_names.size()) + " images in " +
+                                 images_source +
                                  " (one 'id timestamp [exposure_ms]' line per image)");
   }
   std::vector<FrameTime> times;
@@ -41,6 +74,7 @@ std::vector<FrameTime> ReadTimes(const std::filesystem::path& path, std::size_t 
                        "expected 'id timestamp [exposure_ms]', got " +
                            std::to_string(tokens.size()) + " values");
     }
+    RequireIdMatchesImage(tokens[0], image_names[times.size()], source, line.number);
     FrameTime time;
     time.timestamp = ParseNumber(tokens[1], source, line.number);
     if (!times.empty()) {
@@ -130,7 +164,7 @@ std::unique_ptr<Dataset> OpenDsoDataset(const std::filesystem::path& folder,
   const std::filesystem::path times_path = folder / "times.txt";
   const bool has_times = std::filesystem::is_regular_file(times_path, ec);
   if (has_times) {
-    times = ReadTimes(times_path, image_names.size(), images_source);
+    times = ReadTimes(times_path, image_names, images_source);
   } else {
     const double fps = options.fps > 0 ? options.fps : kDsoDefaultFps;
     for (std::size_t i = 0; i < image_names.size(); ++i) {

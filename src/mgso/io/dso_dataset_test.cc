@@ -128,6 +128,20 @@ TEST_F(DsoDatasetTest, BadTimesNameFileAndLine) {
   ExpectInputError([&] { OpenDsoDataset(folder, {}); }, {times + ":1"});
 }
 
+// One image missing (00001.png) and a different line missing (id 2): the counts agree, but
+// every timestamp after the gap would belong to the wrong image.
+TEST_F(DsoDatasetTest, TimesIdsMustMatchTheImages) {
+  const auto folder = WriteSequence(4);
+  std::filesystem::remove(folder / "images" / ImageName(1));
+  const std::string times = (folder / "times.txt").string();
+  dir_.WriteFile("sequence_01/times.txt", "0 1.0\n1 2.0\n3 4.0\n");
+  ExpectInputError([&] { OpenDsoDataset(folder, {}); },
+                   {times + ":2", "id '1'", "00002.png", "missing"});
+  dir_.WriteFile("sequence_01/times.txt", "00000 1.0\n2 3.0\n3 4.0\n");
+  const auto dataset = OpenDsoDataset(folder, {});
+  EXPECT_DOUBLE_EQ(dataset->PeekFrame(1)->timestamp, 3.0);
+}
+
 TEST_F(DsoDatasetTest, BadFoldersAndImages) {
   const auto folder = WriteSequence(3);
   // A wrong-sized image fails when it is read, naming it.

@@ -6,8 +6,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "mgso/camera/camera_limits.h"
 #include "mgso/geometry/quaternion.h"
 #include "mgso/io/config.h"
+#include "mgso/io/dataset_files.h"
 #include "mgso/io/text_lines.h"
 #include "mgso/util/error.h"
 
@@ -23,7 +25,7 @@ constexpr double kRigidTolerance = 1e-4;
 class SensorYaml {
  public:
   explicit SensorYaml(const std::filesystem::path& path) : source_(path.string()) {
-    std::string text = ReadTextFile(path);
+    std::string text = ReadTextFile(path, kMaxSettingsFileBytes);
     // OpenCV writes "%YAML:1.0", which is not a valid YAML directive; drop that line.
     if (text.rfind("%YAML", 0) == 0) {
       const auto end = text.find('\n');
@@ -117,6 +119,10 @@ EurocCameraSensor ReadEurocCameraSensor(const std::filesystem::path& path) {
     throw InputError(source, yaml.Line(resolution),
                      "resolution must be two positive integers 'width, height'");
   }
+  if (const std::optional<std::string> problem =
+          ImageSizeProblem(static_cast<long long>(size[0]), static_cast<long long>(size[1]))) {
+    throw InputError(source, yaml.Line(resolution), *problem);
+  }
   sensor.camera.width = static_cast<int>(size[0]);
   sensor.camera.height = static_cast<int>(size[1]);
 
@@ -130,6 +136,10 @@ EurocCameraSensor ReadEurocCameraSensor(const std::filesystem::path& path) {
   std::vector<double> params = yaml.Numbers(intrinsics_node, "intrinsics (fu, fv, cu, cv)", {4});
   if (!(params[0] > 0 && params[1] > 0)) {
     throw InputError(source, yaml.Line(intrinsics_node), "focal lengths must be positive");
+  }
+  if (const std::optional<std::string> problem =
+          FocalLengthProblem(params[0], params[1], sensor.camera.width, sensor.camera.height)) {
+    throw InputError(source, yaml.Line(intrinsics_node), *problem);
   }
 
   const std::string distortion =
@@ -215,6 +225,7 @@ std::vector<TimedPose> ParseEurocPoseCsv(const std::string& text, const std::str
     const std::int64_t ns = ParseNanoseconds(tokens[0], source, line.number);
     double v[7];
     for (std::size_t i = 0; i < 7; ++i) v[i] = ParseNumber(tokens[i + 1], source, line.number);
+    RequirePlausiblePosition(v[0], v[1], v[2], source, line.number);
     if (!poses.empty() && ns <= previous_ns) {
       throw InputError(source, line.number,
                        ns == previous_ns ? "timestamp repeats the previous line's"

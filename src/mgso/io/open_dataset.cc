@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <optional>
 #include <string_view>
 
 #include "mgso/io/dso_dataset.h"
@@ -39,6 +40,16 @@ std::string FormatList() {
   return list;
 }
 
+// "does not exist" only when it does not: a name over 255 bytes or a symlink loop says so.
+void RequireExists(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) return;
+  if (!ec || ec == std::errc::no_such_file_or_directory) {
+    throw InputError(path.string(), "does not exist");
+  }
+  throw InputError(path.string(), "cannot be opened: " + ec.message());
+}
+
 }  // namespace
 
 void DatasetOptions::Validate() const {
@@ -48,8 +59,9 @@ void DatasetOptions::Validate() const {
           "'" + format + "' is not a dataset format; expected auto, " + FormatList());
   Require(std::isfinite(gt_tolerance_s) && gt_tolerance_s >= 0, "dataset.gt_tolerance_s",
           "must be a non-negative number of seconds");
-  Require(std::isfinite(fps) && fps >= 0 && fps <= 10000, "dataset.fps",
-          "must be a rate in Hz in (0, 10000], or 0 for the dataset's own");
+  // A rate near 0 would make a real-time run wait for ever between frames.
+  Require(std::isfinite(fps) && (fps == 0 || (fps >= 0.01 && fps <= 10000)), "dataset.fps",
+          "must be a rate in Hz in [0.01, 10000], or 0 for the dataset's own");
   Require(intrinsics.empty() || intrinsics.size() == 4 || intrinsics.size() == 8,
           "dataset.intrinsics",
           "takes fx,fy,cx,cy or fx,fy,cx,cy,k1,k2,p1,p2 (" + std::to_string(intrinsics.size()) +
@@ -71,7 +83,7 @@ std::string DetectFormat(const std::filesystem::path& path) {
   std::error_code ec;
   const std::string source = path.string();
   if (path.string().rfind("/dev/video", 0) == 0) return "camera";
-  if (!std::filesystem::exists(path, ec)) throw InputError(source, "does not exist");
+  RequireExists(path);
   if (std::filesystem::is_regular_file(path, ec)) {
     if (HasVideoExtension(path)) return "video";
     throw InputError(source,
@@ -117,7 +129,7 @@ std::unique_ptr<Dataset> OpenDataset(const std::filesystem::path& path,
   }
   if (format == "camera") return OpenCameraDataset(path.string(), options);
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "does not exist");
+  RequireExists(path);
   if (format == "video") return OpenVideoDataset(path, options);
   if (!std::filesystem::is_directory(path, ec)) {
     throw InputError(path.string(), "is not a folder (a " + format + " dataset is one)");
@@ -130,6 +142,17 @@ std::unique_ptr<Dataset> OpenDataset(const std::filesystem::path& path,
   if (format == "images") return OpenImageFolderDataset(path, options);
   MGSO_CHECK(false, "format '" << format << "' passed validation but has no reader");
   return nullptr;
+}
+
+void RequireFirstFrameInside(const Dataset& dataset, int first_frame, const std::string& option) {
+  const std::optional<int> size = dataset.size();
+  if (!size || first_frame < *size) return;
+  const std::string frames =
+      *size == 0 ? "no frames"
+                 : std::to_string(*size) + " frames (0 to " + std::to_string(*size - 1) + ")";
+  Require(false, option,
+          std::to_string(first_frame) + " is past the end of " + dataset.info().path.string() +
+              ", which has " + frames);
 }
 
 }  // namespace mgso::io

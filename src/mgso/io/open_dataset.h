@@ -30,4 +30,8 @@ std::string DetectFormat(const std::filesystem::path& path);
 std::unique_ptr<Dataset> OpenDataset(const std::filesystem::path& path,
                                      const DatasetOptions& options = {});
 
+// Throws InputError naming `option` when first_frame lies past the end of a dataset of known
+// size, so that a run over no frames is an error rather than an empty output.
+void RequireFirstFrameInside(const Dataset& dataset, int first_frame, const std::string& option);
+
 }  // namespace mgso::io

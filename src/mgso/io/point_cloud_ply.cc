@@ -1,13 +1,16 @@
 #include "mgso/io/point_cloud_ply.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "mgso/io/config.h"
+#include "mgso/io/text_lines.h"
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 
 namespace mgso::io {
 namespace {
@@ -56,6 +59,48 @@ void AssignProperty(const std::string& name, double value, CloudPoint* point) {
   if (name == "confidence") point->confidence = static_cast<float>(value);
 }
 
+// One line per vertex with one number per property: a line with more or fewer is malformed
+// (reading the body as one stream of numbers let a 5- and a 7-number line pass as two 6s).
+void ReadAsciiVertices(const std::string& body, int header_lines,
+                       const std::vector<Property>& properties, const std::string& source,
+                       std::vector<CloudPoint>& points) {
+  std::vector<TextLine> lines = SplitDataLines(body);
+  if (lines.size() < points.size()) {
+    throw InputError(source, "has " + std::to_string(lines.size()) + " vertex lines for its " +
+                                 std::to_string(points.size()) + " vertices");
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    TextLine& line = lines[i];
+    line.number += header_lines;
+    const std::vector<double> values = ParseNumbers(line, source);
+    if (values.size() != properties.size()) {
+      throw InputError(source, line.number,
+                       "vertex " + std::to_string(i) + " has " + std::to_string(values.size()) +
+                           " values for " + std::to_string(properties.size()) + " properties");
+    }
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      AssignProperty(properties[k].name, values[k], &points[i]);
+    }
+  }
+}
+
+// NaN or infinite positions would reach the map (train --init) as Gaussians nowhere.
+void RequireFinitePoints(const std::vector<CloudPoint>& points, const std::string& source) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const CloudPoint& point = points[i];
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!std::isfinite(point.position[axis])) {
+        throw InputError(source, "vertex " + std::to_string(i) + ": property " +
+                                     std::string(1, "xyz"[axis]) + " is not a finite number");
+      }
+    }
+    if (!std::isfinite(point.confidence)) {
+      throw InputError(source,
+                       "vertex " + std::to_string(i) + ": property confidence is not finite");
+    }
+  }
+}
+
 }  // namespace
 
 void WritePointCloudPly(const std::filesystem::path& path, const std::vector<CloudPoint>& points) {
@@ -80,7 +125,7 @@ void WritePointCloudPly(const std::filesystem::path& path, const std::vector<Clo
 }
 
 std::vector<CloudPoint> ReadPointCloudPly(const std::filesystem::path& path) {
-  const std::string data = ReadTextFile(path);
+  const std::string data = ReadTextFile(path, MaxInMemoryFileBytes());
   const std::string source = path.string();
   std::istringstream header(data);
   std::string line;
@@ -157,18 +202,11 @@ std::vector<CloudPoint> ReadPointCloudPly(const std::filesystem::path& path) {
       }
     }
   } else if (format == "ascii") {
-    std::istringstream body(data.substr(body_start));
-    for (std::size_t i = 0; i < vertex_count; ++i) {
-      for (const Property& property : properties) {
-        double value = 0;
-        if (!(body >> value))
-          throw InputError(source, "vertex " + std::to_string(i) + " is incomplete");
-        AssignProperty(property.name, value, &points[i]);
-      }
-    }
+    ReadAsciiVertices(data.substr(body_start), line_number, properties, source, points);
   } else {
     throw InputError(source, "unsupported PLY format '" + format + "'");
   }
+  RequireFinitePoints(points, source);
   return points;
 }
 

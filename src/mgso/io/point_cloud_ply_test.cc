@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -109,7 +110,26 @@ TEST_F(PointCloudPlyTest, MalformedFilesNameTheFileAndTheProblem) {
   WriteTextFileAtomic(dir_ / "incomplete.ply",
                       "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
                       "property float y\nproperty float z\nend_header\n1 2 3\n4 5\n");
-  ExpectInputError(dir_ / "incomplete.ply", "vertex 1 is incomplete");
+  ExpectInputError(dir_ / "incomplete.ply", "vertex 1 has 2 values for 3 properties");
+
+  // A 5- and a 7-number line make 12 numbers, as two good lines do: still malformed.
+  WriteTextFileAtomic(dir_ / "tokens.ply",
+                      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+                      "property float y\nproperty float z\nproperty uchar red\n"
+                      "property uchar green\nproperty uchar blue\nend_header\n"
+                      "1 2 3 4 5\n6 7 8 9 10 11 12\n");
+  ExpectInputError(dir_ / "tokens.ply", "vertex 0 has 5 values for 6 properties");
+
+  WriteTextFileAtomic(dir_ / "nan_ascii.ply",
+                      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                      "property float y\nproperty float z\nend_header\n1 nan 3\n");
+  ExpectInputError(dir_ / "nan_ascii.ply", "nan_ascii.ply:8: 'nan' is not a number");
+
+  std::vector<CloudPoint> points = SamplePoints();
+  points.back().position.y() = std::numeric_limits<float>::infinity();
+  WritePointCloudPly(dir_ / "inf.ply", points);
+  ExpectInputError(dir_ / "inf.ply", "vertex " + std::to_string(points.size() - 1) +
+                                         ": property y is not a finite number");
 
   WriteTextFileAtomic(dir_ / "bigendian.ply",
                       "ply\nformat binary_big_endian 1.0\nelement vertex 0\nproperty float x\n"

@@ -55,7 +55,12 @@ double ParseNumber(std::string_view token, const std::string& source, int line_n
   if (begin != end && *begin == '+') ++begin;
   const auto result = std::from_chars(begin, end, value);
   if (begin == end || result.ec != std::errc() || result.ptr != end || !std::isfinite(value)) {
-    throw InputError(source, line_number, "'" + std::string(token) + "' is not a number");
+    // A binary file's "token" can be megabytes long: quote its start only.
+    constexpr std::size_t kMaxQuoted = 40;
+    const std::string quoted = token.size() <= kMaxQuoted
+                                   ? std::string(token)
+                                   : std::string(token.substr(0, kMaxQuoted)) + "...";
+    throw InputError(source, line_number, "'" + quoted + "' is not a number");
   }
   return value;
 }

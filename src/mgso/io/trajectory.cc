@@ -27,6 +27,7 @@ TimedPose ParsePoseLine(const TextLine& line, const std::string& source) {
         source, line.number,
         "expected 8 numbers 'timestamp tx ty tz qx qy qz qw', got " + std::to_string(v.size()));
   }
+  RequirePlausiblePosition(v[1], v[2], v[3], source, line.number);
   Eigen::Quaterniond q;
   try {
     q = NormalizedQuaternion(QuaternionFromXyzw(v[4], v[5], v[6], v[7]));

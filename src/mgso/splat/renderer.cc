@@ -7,7 +7,8 @@ namespace mgso::splat {
 
 void RenderOptions::Validate(std::string_view at) const {
   projection.Validate(std::string(at) + "projection.");
-  Require(num_threads >= 0, at, "num_threads", "must be non-negative");
+  Require(num_threads >= 0 && num_threads <= kMaxThreads, at, "num_threads",
+          "must be in [0, " + std::to_string(kMaxThreads) + "]");
   Require(projection.min_alpha == raster.min_alpha, at, "projection.min_alpha",
           "must equal the rasterizer's α threshold (culling and compositing agree)");
   for (float c : raster.background) {
@@ -15,15 +16,24 @@ void RenderOptions::Validate(std::string_view at) const {
   }
 }
 
+namespace {
+
+// Before the pool is made from them.
+RenderOptions Validated(RenderOptions options) {
+  options.Validate();
+  return options;
+}
+
+}  // namespace
+
 Renderer::Renderer(RenderOptions options)
-    : options_(std::move(options)),
+    : options_(Validated(std::move(options))),
       pool_(std::make_unique<ThreadPool>(options_.num_threads)),
       rasterizer_([this] {
         RasterOptions raster = options_.raster;
         raster.num_threads = 1;  // no pool of its own: it shares the renderer's (below)
         return raster;
       }()) {
-  options_.Validate();
   rasterizer_.UsePool(pool_.get());
 }
 

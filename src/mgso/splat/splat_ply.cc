@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <charconv>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <limits>
@@ -12,6 +13,7 @@
 
 #include "mgso/io/config.h"
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 
 namespace mgso::splat {
 namespace {
@@ -355,23 +357,65 @@ void ReadBinaryBody(const std::string& data, const Header& header,
   }
 }
 
+// One line per vertex with one number per property: a line with more or fewer is malformed
+// (reading the body as one stream of numbers let a 5- and a 7-number line pass as two 6s).
 void ReadAsciiBody(const std::string& data, const Header& header,
                    const std::vector<Column>& columns, const std::string& source) {
-  const char* p = data.data() + header.body_start;
-  const char* end = data.data() + data.size();
-  auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
-  for (std::size_t i = 0; i < header.vertex_count; ++i) {
-    for (const Column& column : columns) {
-      while (p < end && is_space(*p)) ++p;
+  std::string_view body(data);
+  body.remove_prefix(header.body_start);
+  int line_number = static_cast<int>(std::count(
+      data.begin(), data.begin() + static_cast<std::ptrdiff_t>(header.body_start), '\n'));
+  for (std::size_t i = 0; i < header.vertex_count;) {
+    if (body.empty()) {
+      throw InputError(source, "ends after " + std::to_string(i) + " of its " +
+                                   std::to_string(header.vertex_count) + " vertices");
+    }
+    const std::size_t eol = std::min(body.find('\n'), body.size());
+    std::string_view line = body.substr(0, eol);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::vector<std::string_view> tokens = Tokens(line);
+    body.remove_prefix(std::min(eol + 1, body.size()));
+    ++line_number;
+    if (tokens.empty()) continue;  // a blank line
+    if (tokens.size() != columns.size()) {
+      throw InputError(source, line_number,
+                       "vertex " + std::to_string(i) + " has " + std::to_string(tokens.size()) +
+                           " values for " + std::to_string(columns.size()) + " properties");
+    }
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const std::string_view token = tokens[c];
       double value = 0;
-      const auto [next, ec] = std::from_chars(p, end, value);
-      if (ec != std::errc()) {
-        throw InputError(source, "vertex " + std::to_string(i) + " is incomplete or malformed");
+      const auto [next, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
+      if (ec != std::errc() || next != token.data() + token.size()) {
+        throw InputError(source, line_number,
+                         "vertex " + std::to_string(i) + ": property " + header.properties[c].name +
+                             " is '" + std::string(token.substr(0, 40)) + "', not a number");
       }
-      p = next;
+      const Column& column = columns[c];
       if (column.array != nullptr) {
         (*column.array)[i * static_cast<std::size_t>(column.dims) +
                         static_cast<std::size_t>(column.offset)] = static_cast<float>(value);
+      }
+    }
+    ++i;
+  }
+}
+
+// A NaN or infinite parameter would render as nothing or everywhere, and train on as NaN:
+// refused with the vertex and the property that has it.
+void RequireFiniteValues(const Header& header, const std::vector<Column>& columns,
+                         const std::string& source) {
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const Column& column = columns[c];
+    if (column.array == nullptr) continue;
+    const std::vector<float>& values = *column.array;
+    const auto dims = static_cast<std::size_t>(column.dims);
+    for (std::size_t k = static_cast<std::size_t>(column.offset); k < values.size(); k += dims) {
+      if (!std::isfinite(values[k])) {
+        throw InputError(source, "vertex " + std::to_string(k / dims) + ": property " +
+                                     header.properties[c].name + " is " +
+                                     (std::isnan(values[k]) ? "NaN" : "infinite") +
+                                     ", not a finite number");
       }
     }
   }
@@ -417,7 +461,7 @@ void WriteSplatPly(const std::filesystem::path& path, const Gaussians& gaussians
 
 Gaussians ReadSplatPly(const std::filesystem::path& path) {
   const std::string source = path.string();
-  const std::string data = io::ReadTextFile(path);
+  const std::string data = io::ReadTextFile(path, MaxInMemoryFileBytes());
   const Header header = ParseHeader(data, source);
   CheckRequiredProperties(header, source);
   const int degree = DegreeFromFRest(header, source);
@@ -436,6 +480,7 @@ Gaussians ReadSplatPly(const std::filesystem::path& path) {
   } else {
     ReadAsciiBody(data, header, columns, source);
   }
+  RequireFiniteValues(header, columns, source);
   return g;
 }
 

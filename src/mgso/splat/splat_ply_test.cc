@@ -37,7 +37,7 @@ void AddOddValues(Gaussians* g) {
   g->position[0] = -0.0f;
   g->position[1] = 1e-40f;  // subnormal
   g->color[0] = std::numeric_limits<float>::max();
-  g->opacity_logit[0] = std::numeric_limits<float>::quiet_NaN();
+  g->opacity_logit[0] = std::numeric_limits<float>::lowest();
   g->log_scale[0] = 0.1f;  // not exact in binary, exact as float bits
 }
 
@@ -326,12 +326,39 @@ TEST_F(SplatPlyTest, MalformedInputNamesTheFileAndProblem) {
   const std::string ascii_header = replace(good_header, "binary_little_endian", "ascii");
   ExpectInputErrorNamingFile(write("ascii.ply", ascii_header + "1 2 3 4 5 6 7 8 9 10 11 12 13 14 "
                                                                "15 16 17\n1 2 3\n"),
-                             "vertex 1 is incomplete");
+                             "vertex 1 has 3 values for 17 properties");
   ExpectInputErrorNamingFile(write("ascii_bad.ply", ascii_header +
                                                         "1 2 3 4 5 6 7 8 9 10 11 12 "
                                                         "13 14 15 16 abc\n" +
                                                         std::string(60, ' ')),
-                             "vertex 0 is incomplete or malformed");
+                             "vertex 0: property rot_3 is 'abc', not a number");
+  // A 16- and an 18-number line are 34 numbers, as two good lines are: still malformed.
+  ExpectInputErrorNamingFile(
+      write("ascii_split.ply", ascii_header + "1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16\n"
+                                              "1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18\n"),
+      "ascii_split.ply:22: vertex 0 has 16 values for 17 properties");
+}
+
+// NaN or infinite positions, scales or opacities (train --init wrote maps with NaN vertices,
+// eval render reported a PSNR of them): refused naming the vertex and the property.
+TEST_F(SplatPlyTest, NonFiniteValuesNameTheVertexAndProperty) {
+  Gaussians g = RandomGaussians(3, 0, 7);
+  g.opacity_logit[1] = std::numeric_limits<float>::quiet_NaN();
+  WriteSplatPly(Path("nan.ply"), g);
+  ExpectInputErrorNamingFile(Path("nan.ply"), "vertex 1: property opacity is NaN");
+  g = RandomGaussians(3, 0, 7);
+  g.log_scale[3 * 2 + 1] = std::numeric_limits<float>::infinity();
+  WriteSplatPly(Path("inf.ply"), g);
+  ExpectInputErrorNamingFile(Path("inf.ply"), "vertex 2: property scale_1 is infinite");
+  g = RandomGaussians(3, 0, 7);
+  g.position[2] = -std::numeric_limits<float>::infinity();
+  WriteSplatPly(Path("pos.ply"), g);
+  ExpectInputErrorNamingFile(Path("pos.ply"), "vertex 0: property z is infinite");
+  std::string ascii = StandardHeader(1, 0);
+  ascii.replace(ascii.find("binary_little_endian"), 20, "ascii");
+  ExpectInputErrorNamingFile(
+      dir_.WriteFile("nan_ascii.ply", ascii + "nan 0 0 0 0 0 0 0 0 0 0 0 0 1 0 0 0\n"),
+      "vertex 0: property x is NaN");
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "mgso/synth/scene_library.h"
 #include "mgso/util/options.h"
+#include "mgso/util/thread_pool.h"
 
 namespace mgso::synth {
 namespace {
@@ -31,9 +32,10 @@ void SynthOptions::Validate() const {
   Require(frames >= 1 && frames <= 1000000, "frames", "must be in [1, 1000000]");
   Require(width >= 16 && width <= 8192, "width", "must be in [16, 8192]");
   Require(height >= 16 && height <= 8192, "height", "must be in [16, 8192]");
-  Require(fps > 0.0 && fps <= 1000.0, "fps", "must be in (0, 1000]");
+  Require(fps >= 0.01 && fps <= 1000.0, "fps", "must be in [0.01, 1000]");
   Require(start_time >= 0.0, "start_time", "must be >= 0");
-  Require(threads >= 0, "threads", "must be >= 0");
+  Require(threads >= 0 && threads <= kMaxThreads, "threads",
+          "must be in [0, " + std::to_string(kMaxThreads) + "]");
   Require(camera.fx >= 0.0 && camera.fy >= 0.0, "camera.fx", "focal lengths must be >= 0");
   quality.Validate();
   render.Validate();

@@ -6,6 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "mgso/io/open_dataset.h"
 #include "mgso/util/error.h"
 #include "mgso/util/timer.h"
 
@@ -27,6 +28,7 @@ FrameReader::FrameReader(io::Dataset& dataset, const SystemConfig& config, Reade
       counts_(counts) {}
 
 FrameReader::Range FrameReader::FrameRange() const {
+  io::RequireFirstFrameInside(dataset_, config_.first_frame, "first_frame");
   const int size = dataset_.size().value_or(-1);
   return {config_.first_frame, config_.last_frame < 0 ? size : std::min(size, config_.last_frame)};
 }

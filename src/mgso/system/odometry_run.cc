@@ -9,6 +9,7 @@
 
 #include "mgso/eval/trajectory_evaluation.h"
 #include "mgso/eval/trajectory_metrics.h"
+#include "mgso/io/open_dataset.h"
 #include "mgso/io/trajectory.h"
 #include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/util/error.h"
@@ -33,7 +34,8 @@ void AppendWorldPoints(const odometry::KeyframeFinalEvent& event, const PinholeC
 }
 
 OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, bool deterministic,
-                              ProgressReporter* progress, const KeyframeFinalCallback& on_final) {
+                              ProgressReporter* progress, const KeyframeFinalCallback& on_final,
+                              const std::atomic<bool>* stop) {
   config.Validate();
   const io::SequenceInfo& info = dataset.info();
   const odometry::FramePreparer preparer(info);
@@ -47,12 +49,17 @@ OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, 
       std::make_unique<densify::KeyframeDensifier>(config.points, config.odometry));
 
   OdometryRunResult result;
+  io::RequireFirstFrameInside(dataset, config.first_frame, "first_frame");
   const int size = dataset.size().value_or(-1);
   const int end = config.last_frame < 0 ? size : std::min(size, config.last_frame);
   Stopwatch wall;
   std::vector<odometry::OdometryEvent> events;
   double total_ms = 0.0;
   for (int i = config.first_frame; end < 0 || i < end; i += config.frame_step) {
+    if (stop != nullptr && stop->load()) {
+      result.interrupted = true;
+      break;
+    }
     io::Frame frame;
     try {
       frame = dataset.ReadFrame(i);

@@ -3,6 +3,7 @@
 // prepared and tracked in order; the result holds the trajectory, the keyframes, the final
 // point cloud and the measurements for metrics.json.
 
+#include <atomic>
 #include <functional>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ struct OdometryRunResult {
   double max_frame_ms = 0.0;
   int frames_read = 0;
   int unreadable_frames = 0;
+  bool interrupted = false;  // stopped by `stop` before the end of the dataset
 };
 
 // Appends a keyframe's final points to `out` in world coordinates (points.ply's rows).
@@ -39,10 +41,13 @@ using KeyframeFinalCallback = std::function<void(const odometry::KeyframeFinalEv
 
 // deterministic: tracking and window optimization in one thread (bit-for-bit repeatable);
 // otherwise the window optimization runs in its own thread. The MGSO point cloud
-// (config.points) is built on the window optimization's thread.
+// (config.points) is built on the window optimization's thread. `stop` (e.g. set by a
+// signal handler) ends the run after the frame being tracked; the window is then finished
+// as at the end of the dataset.
 OdometryRunResult RunOdometry(io::Dataset& dataset, const SystemConfig& config, bool deterministic,
                               ProgressReporter* progress,
-                              const KeyframeFinalCallback& on_final = {});
+                              const KeyframeFinalCallback& on_final = {},
+                              const std::atomic<bool>* stop = nullptr);
 
 // world_from_cam entries as TUM trajectory text (io::FormatSegmentedTrajectory), with
 // "# segment k" comment lines where a new segment (own world frame and scale) begins.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <spdlog/spdlog.h>
 
@@ -9,6 +10,7 @@
 #include "mgso/system/odometry_run.h"
 #include "mgso/system/slam_runners.h"
 #include "mgso/util/error.h"
+#include "mgso/util/thread_pool.h"
 #include "mgso/util/thread_priority.h"
 
 namespace mgso::system {
@@ -109,9 +111,9 @@ LatencySummary SummarizeLatencies(std::vector<double> latencies_ms) {
 
 void RunSettings::Validate() const {
   Require(final_iterations >= 0, "run.final_iterations", "must be non-negative");
-  Require(final_threads >= 0 && final_threads <= 256, "run.final_threads", "must be in [0, 256]");
-  Require(mapper_threads >= 0 && mapper_threads <= 256, "run.mapper_threads",
-          "must be in [0, 256]");
+  const std::string thread_range = "must be in [0, " + std::to_string(kMaxThreads) + "]";
+  Require(final_threads >= 0 && final_threads <= kMaxThreads, "run.final_threads", thread_range);
+  Require(mapper_threads >= 0 && mapper_threads <= kMaxThreads, "run.mapper_threads", thread_range);
   Require(frame_queue >= 1, "run.frame_queue", "must be at least 1");
   Require(event_queue >= 16, "run.event_queue", "must be at least 16");
   Require(IsThreadPriority(mapper_priority), "run.mapper_priority",

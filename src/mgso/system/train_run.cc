@@ -9,10 +9,12 @@
 
 #include "mgso/camera/undistorter.h"
 #include "mgso/eval/render_evaluation.h"
+#include "mgso/io/open_dataset.h"
 #include "mgso/io/point_cloud_ply.h"
 #include "mgso/splat/image_loss.h"
 #include "mgso/splat/splat_ply.h"
 #include "mgso/util/error.h"
+#include "mgso/util/file_read.h"
 #include "mgso/util/options.h"
 #include "mgso/util/random.h"
 
@@ -31,10 +33,19 @@ struct PosedImages {
 PosedImages LoadPosedImages(io::Dataset& dataset, const TrainConfig& config,
                             const Undistorter& undistorter) {
   PosedImages images;
+  io::RequireFirstFrameInside(dataset, config.first_frame, "first_frame");
   const int size = dataset.size().value_or(0);
   const int end = config.last_frame < 0 ? size : std::min(size, config.last_frame);
   const int factor = ScaleFactor(config.scale);
   const PinholeCamera camera = DownscaleCamera(undistorter.output(), factor);
+  // Below the SSIM window the loss has nothing to compare (it failed an internal check).
+  constexpr int kMinTrainPixels = 11;
+  Require(camera.width >= kMinTrainPixels && camera.height >= kMinTrainPixels, "scale",
+          "1/" + std::to_string(factor) + " makes the " +
+              std::to_string(undistorter.output().width) + "x" +
+              std::to_string(undistorter.output().height) + " images " +
+              std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+              "; training needs at least " + std::to_string(kMinTrainPixels) + " pixels a side");
   int unposed = 0;
   for (int i = config.first_frame; i < end; i += config.frame_step) {
     io::Frame frame = dataset.ReadFrame(i);
@@ -151,6 +162,7 @@ splat::Gaussians InitializeRandom(const TrainConfig& config, const PosedImages& 
 
 // A 3DGS map (has f_dc_0) loads as is; any other PLY is a point cloud to initialize from.
 splat::Gaussians InitializeFromPly(const std::filesystem::path& path, const TrainConfig& config) {
+  CheckReadableFile(path, MaxInMemoryFileBytes());  // a folder or device named x.ply
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "cannot open the initialization file");
   std::string header(4096, '\0');
@@ -219,8 +231,8 @@ void TrainConfig::Validate() const {
   Require(exposure == "auto" || exposure == "off", "exposure", "must be auto or off");
   Require(init_views >= 1, "init_views", "must be at least 1");
   const double inverse = 1.0 / scale;
-  Require(scale > 0.0 && scale <= 1.0 && std::abs(inverse - std::round(inverse)) < 1e-6, "scale",
-          "must be 1/n for an integer n (1, 0.5, 0.25, ...)");
+  Require(scale >= kMinTrainScale && scale <= 1.0 && std::abs(inverse - std::round(inverse)) < 1e-6,
+          "scale", "must be 1/n for an integer n from 1 to 64 (1, 0.5, 0.25, ...)");
   Require(eval_every >= 0 && eval_every != 1, "eval_every",
           "must be 0 (no held-out frames) or at least 2");
   Require(eval_points >= 1, "eval_points", "must be at least 1");
@@ -294,7 +306,7 @@ ImageQuality EvaluateViews(splat::Renderer& renderer, const splat::Gaussians& ga
 }
 
 TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
-                           ProgressReporter* progress) {
+                           ProgressReporter* progress, const std::atomic<bool>* stop) {
   config.Validate();
   const io::SequenceInfo& info = dataset.info();
   const Undistorter undistorter(
@@ -343,11 +355,16 @@ TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
   Stopwatch train_watch;
   double train_s = 0.0;
   for (int it = 1; it <= config.iterations; ++it) {
+    if (stop != nullptr && stop->load()) {
+      result.interrupted = true;
+      break;
+    }
     const int v = schedule.Next();
     const PosedImage& image = images.train[static_cast<std::size_t>(v)];
     const splat::TrainStepStats stats = trainer.Step(
         image.view, targets[static_cast<std::size_t>(v)].data(), nullptr, image.exposure);
     result.final_loss = stats.loss;
+    result.iterations = it;
     if (next_evaluation < evaluate_at.size() && it == evaluate_at[next_evaluation]) {
       train_s += train_watch.ElapsedSeconds();
       EvaluationPoint point{it, stats.num_gaussians,
@@ -370,7 +387,8 @@ TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
   result.timing = trainer.timing();
 
   const std::vector<PosedImage>& shown = images.test.empty() ? images.train : images.test;
-  for (int k = 0; k < std::min<int>(config.renders, static_cast<int>(shown.size())); ++k) {
+  const int renders = result.interrupted ? 0 : config.renders;
+  for (int k = 0; k < std::min<int>(renders, static_cast<int>(shown.size())); ++k) {
     const PosedImage& image = shown[static_cast<std::size_t>(k)];
     result.renders.emplace_back(RenderToImage(evaluator, trainer.gaussians(), image), image.rgb);
     result.render_indices.push_back(image.index);

@@ -4,6 +4,7 @@
 // the dataset's depth, a point cloud / 3DGS map, or at random, then `iterations` training
 // steps, with the held-out PSNR/SSIM measured along the way.
 
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,6 +17,10 @@
 #include "mgso/util/timer.h"
 
 namespace mgso::system {
+
+// The smallest image scale: 1/64 of a 640-pixel-wide frame is 10 pixels, about the least a
+// training image can have (the SSIM window is 11 pixels).
+inline constexpr double kMinTrainScale = 1.0 / 64;
 
 struct TrainConfig {
   io::DatasetOptions dataset;
@@ -100,6 +105,8 @@ struct TrainRunResult {
   float scene_extent = 0.0f;
   bool exposure_times = false;  // the views were trained and evaluated at their exposure
   double train_s = 0.0;         // training steps only (no loading, no evaluation)
+  int iterations = 0;           // done (fewer than asked when interrupted)
+  bool interrupted = false;     // stopped by `stop`: no final evaluation or renders
   double final_loss = 0.0;
   TimingStats timing;
   // The first `renders` held-out views: render (clamped, 8-bit) and ground truth.
@@ -107,8 +114,10 @@ struct TrainRunResult {
   std::vector<int> render_indices;
 };
 
+// `stop` (e.g. set by a signal handler) ends the training after the current iteration; the
+// result then holds the map as it is (a checkpoint) and skips the final evaluation.
 TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
-                           ProgressReporter* progress);
+                           ProgressReporter* progress, const std::atomic<bool>* stop = nullptr);
 
 // Box-downscales by an integer factor; the camera moves with it (pixel centres at integer
 // coordinates: c' = (c + ½)/f − ½, f' = f/factor).

@@ -8,12 +8,14 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace mgso {
 
 class InputError : public std::runtime_error {
  public:
-  // "<source>: <problem>"; source is a file path, an option name, or a value.
+  // "<source>: <problem>"; source is a file path, an option name, or a value. what() has
+  // non-printable bytes escaped (EscapeNonPrintable); source() and problem() are as given.
   InputError(std::string source, std::string problem);
   // "<source>:<line>: <problem>" for problems at a line of a text file (line is 1-based).
   InputError(std::string source, int line, std::string problem);
@@ -32,6 +34,12 @@ class InternalError : public std::logic_error {
  public:
   using std::logic_error::logic_error;
 };
+
+// `text` with the bytes that would garble a terminal line written as escapes: control bytes
+// other than line break and tab (\r, \x00, \x1b, ...) and bytes that are not valid UTF-8
+// (\xff), so that an error quoting a binary file's content stays readable. Valid UTF-8
+// (non-ASCII paths) is kept.
+std::string EscapeNonPrintable(std::string_view text);
 
 namespace internal {
 [[noreturn]] void ThrowCheckFailure(const char* condition, const char* file, int line,

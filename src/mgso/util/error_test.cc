@@ -15,6 +15,13 @@ TEST(InputError, MessageNamesSourceLineAndProblem) {
   EXPECT_EQ(no_line.line(), 0);
 }
 
+TEST(InputError, EscapesNonPrintableBytesOfQuotedContent) {
+  using namespace std::string_literals;  // the \0 stays in the string
+  const InputError error("t.txt", 2, "'a\0b\x1b\xff\r' is not a number"s);
+  EXPECT_STREQ(error.what(), "t.txt:2: 'a\\x00b\\x1b\\xff\\r' is not a number");
+  EXPECT_EQ(EscapeNonPrintable("caf\xc3\xa9/x\ty\nz"), "caf\xc3\xa9/x\ty\nz");
+}
+
 TEST(Check, ThrowsInternalErrorWithLocation) {
   try {
     const int n = 0;

@@ -153,6 +153,12 @@ class ThreadPool::OwnWorkers {
 
 ThreadPool::ThreadPool(int num_threads, std::string_view worker_priority) {
   MGSO_CHECK(IsThreadPriority(worker_priority), "unknown thread priority " << worker_priority);
+  // Options are validated before a pool is made; this is the backstop for a caller that did
+  // not (a pool of 65537 threads crashed in its destructor).
+  if (num_threads > kMaxThreads) {
+    throw InputError("thread count " + std::to_string(num_threads),
+                     "must be at most " + std::to_string(kMaxThreads));
+  }
   const bool own = worker_priority != "normal";
   if (num_threads <= 0) {
     num_threads = kSanitizingThreads && !own

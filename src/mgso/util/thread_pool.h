@@ -16,11 +16,17 @@
 
 namespace mgso {
 
+// The most threads a pool (and every num_threads option) may ask for: far above the cores of
+// any machine this runs on, and far below the thousands of threads a typo (65537) would try to
+// start until the system refuses one.
+inline constexpr int kMaxThreads = 256;
+
 class ThreadPool {
  public:
-  // num_threads <= 0 means one per hardware thread. With 1 everything runs inline, and so do
-  // the oneTBB pools under ThreadSanitizer whatever their size (it cannot see into oneTBB's
-  // joins); pools with their own workers keep them there (plain threads, which it sees).
+  // num_threads <= 0 means one per hardware thread; above kMaxThreads is an InputError. With 1
+  // everything runs inline, and so do the oneTBB pools under ThreadSanitizer whatever their size
+  // (it cannot see into oneTBB's joins); pools with their own workers keep them there (plain
+  // threads, which it sees).
   //
   // worker_priority: a scheduling class of thread_priority.h. "normal" uses oneTBB's workers;
   // any other starts num_threads − 1 threads of this pool's own at that class (the calling

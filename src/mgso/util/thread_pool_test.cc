@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 #include <sched.h>
 
+#include "mgso/util/error.h"
+
 namespace mgso {
 namespace {
 
@@ -24,6 +26,13 @@ TEST(ThreadPool, ParallelForVisitsEveryIndexOnce) {
     });
     for (auto& h : hits) ASSERT_EQ(h.load(), 1);
   }
+}
+
+// 65537 threads crashed in the destructor; any count above kMaxThreads is refused up front.
+TEST(ThreadPool, RefusesMoreThanMaxThreads) {
+  EXPECT_THROW(ThreadPool(65537), InputError);
+  EXPECT_THROW(ThreadPool(kMaxThreads + 1, "idle"), InputError);
+  EXPECT_EQ(ThreadPool(kMaxThreads).num_threads(), kMaxThreads);
 }
 
 TEST(ThreadPool, ChunksAreDeterministicAndCoverTheRange) {

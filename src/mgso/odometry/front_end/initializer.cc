@@ -142,8 +142,8 @@ void InitializerOptions::Validate() const {
           "odometry.initializer.min_good_fraction", "must be in [0, 1]");
   Require(max_frames_without_snap >= 0, "odometry.initializer.max_frames_without_snap",
           "must be non-negative");
-  Require(num_threads >= 0 && num_threads <= 256, "odometry.initializer.num_threads",
-          "must be in [0, 256]");
+  Require(num_threads >= 0 && num_threads <= kMaxThreads, "odometry.initializer.num_threads",
+          "must be in [0, " + std::to_string(kMaxThreads) + "]");
   Require(num_points >= 1, "odometry.initializer.num_points", "must be at least 1");
   selector.Validate("odometry.initializer.selector.");
 }
