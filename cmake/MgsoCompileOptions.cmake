@@ -39,6 +39,15 @@ if(MGSO_ASAN)
     -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(mgso_compile_options INTERFACE -fsanitize=address,undefined)
 endif()
+# The fuzz build (scripts/fuzz.sh): libFuzzer's coverage instrumentation everywhere (the
+# fuzz executables link -fsanitize=fuzzer themselves), AddressSanitizer and UBSan, which
+# stops at the first report so that libFuzzer keeps the input.
+if(MGSO_FUZZ)
+  target_compile_options(mgso_compile_options INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  target_link_options(mgso_compile_options INTERFACE -fsanitize=address,undefined)
+endif()
 if(MGSO_TSAN)
   target_compile_options(mgso_compile_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   target_link_options(mgso_compile_options INTERFACE -fsanitize=thread)

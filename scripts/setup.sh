@@ -14,6 +14,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # scripts (realtime_bench.sh reads metrics.json)
   jq
+  # fuzzing (scripts/fuzz.sh: clang's libFuzzer and sanitizer runtimes)
+  clang libclang-rt-14-dev
 )
 
 missing=()

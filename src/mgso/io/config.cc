@@ -16,7 +16,12 @@ void CollectLeaves(const YAML::Node& node, const std::string& prefix, const std:
   switch (node.Type()) {
     case YAML::NodeType::Map:
       for (const auto& item : node) {
-        const std::string key = item.first.as<std::string>();
+        // A key may be any node in YAML ("[a]: 1"); option names are plain words.
+        if (!item.first.IsScalar()) {
+          throw InputError(source, item.first.Mark().line + 1,
+                           "a key under '" + prefix + "' is not a plain name");
+        }
+        const std::string key = item.first.Scalar();
         CollectLeaves(item.second, prefix.empty() ? key : prefix + "." + key, source, out);
       }
       break;

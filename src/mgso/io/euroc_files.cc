@@ -188,7 +188,10 @@ std::int64_t ParseNanoseconds(std::string_view token, const std::string& source,
       if (c < '0' || c > '9') return fail();
     }
     if (!fraction.empty() && fraction[0] >= '5') {
-      if (value == std::numeric_limits<std::int64_t>::max()) return fail();
+      if (value == std::numeric_limits<std::int64_t>::max() ||
+          value == std::numeric_limits<std::int64_t>::min()) {
+        return fail();
+      }
       value += value < 0 ? -1 : 1;
     }
   }

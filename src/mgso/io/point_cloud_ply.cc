@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include "mgso/io/config.h"
 #include "mgso/util/error.h"
@@ -44,16 +47,46 @@ double ReadValue(const char* p, const std::string& type) {
   return get(double{});
 }
 
-void AssignProperty(const std::string& name, double value, CloudPoint* point) {
-  if (name == "x") point->position.x() = static_cast<float>(value);
-  if (name == "y") point->position.y() = static_cast<float>(value);
-  if (name == "z") point->position.z() = static_cast<float>(value);
-  if (name == "red") point->rgb[0] = static_cast<std::uint8_t>(value);
-  if (name == "green") point->rgb[1] = static_cast<std::uint8_t>(value);
-  if (name == "blue") point->rgb[2] = static_cast<std::uint8_t>(value);
-  if (name == "source") point->source = static_cast<std::uint8_t>(value);
-  if (name == "keyframe") point->keyframe = static_cast<std::int32_t>(value);
-  if (name == "confidence") point->confidence = static_cast<float>(value);
+// An integer property's value, or nullopt when it does not fit T (converting such a double
+// to an integer is undefined behaviour).
+template <typename T>
+std::optional<T> IntegerValue(double value) {
+  if (!(value >= static_cast<double>(std::numeric_limits<T>::min()) &&
+        value <= static_cast<double>(std::numeric_limits<T>::max()))) {
+    return std::nullopt;
+  }
+  return static_cast<T>(value);
+}
+
+// Sets the point's field `name` (others are ignored); false if the value does not fit it.
+bool AssignProperty(const std::string& name, double value, CloudPoint* point) {
+  const auto assign = [&](auto& field) {
+    using Field = std::remove_reference_t<decltype(field)>;
+    if constexpr (std::is_integral_v<Field>) {
+      const std::optional<Field> integer = IntegerValue<Field>(value);
+      if (!integer) return false;
+      field = *integer;
+    } else {
+      field = static_cast<Field>(value);
+    }
+    return true;
+  };
+  if (name == "x") return assign(point->position.x());
+  if (name == "y") return assign(point->position.y());
+  if (name == "z") return assign(point->position.z());
+  if (name == "red") return assign(point->rgb[0]);
+  if (name == "green") return assign(point->rgb[1]);
+  if (name == "blue") return assign(point->rgb[2]);
+  if (name == "source") return assign(point->source);
+  if (name == "keyframe") return assign(point->keyframe);
+  if (name == "confidence") return assign(point->confidence);
+  return true;
+}
+
+[[noreturn]] void ThrowOutOfRange(const std::string& source, std::size_t vertex,
+                                  const std::string& property, double value) {
+  throw InputError(source, "vertex " + std::to_string(vertex) + ": " + property + " " +
+                               std::to_string(value) + " is out of its range");
 }
 
 }  // namespace
@@ -80,8 +113,10 @@ void WritePointCloudPly(const std::filesystem::path& path, const std::vector<Clo
 }
 
 std::vector<CloudPoint> ReadPointCloudPly(const std::filesystem::path& path) {
-  const std::string data = ReadTextFile(path);
-  const std::string source = path.string();
+  return ParsePointCloudPly(ReadTextFile(path), path.string());
+}
+
+std::vector<CloudPoint> ParsePointCloudPly(const std::string& data, const std::string& source) {
   std::istringstream header(data);
   std::string line;
   if (!std::getline(header, line) || line.rfind("ply", 0) != 0) {
@@ -134,7 +169,10 @@ std::vector<CloudPoint> ReadPointCloudPly(const std::filesystem::path& path) {
       throw InputError(source, std::string("the vertices have no property '") + axis + "'");
     }
   }
-  const auto body_start = static_cast<std::size_t>(header.tellg());
+  // tellg() fails when "end_header" ends the file without a newline: the body is empty.
+  const std::streampos header_end = header.tellg();
+  const std::size_t body_start =
+      header_end < 0 ? data.size() : static_cast<std::size_t>(header_end);
   // Every vertex takes at least 2 bytes (a digit and a separator, or a 1-byte property), so a
   // count beyond the file's size is malformed: check before allocating for it.
   if (vertex_count > data.size() - body_start) {
@@ -152,7 +190,10 @@ std::vector<CloudPoint> ReadPointCloudPly(const std::filesystem::path& path) {
     const char* p = data.data() + body_start;
     for (std::size_t i = 0; i < vertex_count; ++i) {
       for (const Property& property : properties) {
-        AssignProperty(property.name, ReadValue(p, property.type), &points[i]);
+        const double value = ReadValue(p, property.type);
+        if (!AssignProperty(property.name, value, &points[i])) {
+          ThrowOutOfRange(source, i, property.name, value);
+        }
         p += property.size;
       }
     }
@@ -163,7 +204,9 @@ std::vector<CloudPoint> ReadPointCloudPly(const std::filesystem::path& path) {
         double value = 0;
         if (!(body >> value))
           throw InputError(source, "vertex " + std::to_string(i) + " is incomplete");
-        AssignProperty(property.name, value, &points[i]);
+        if (!AssignProperty(property.name, value, &points[i])) {
+          ThrowOutOfRange(source, i, property.name, value);
+        }
       }
     }
   } else {

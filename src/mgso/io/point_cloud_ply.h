@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "mgso/geometry/types.h"
@@ -27,5 +28,7 @@ void WritePointCloudPly(const std::filesystem::path& path, const std::vector<Clo
 // vertices have at least x y z (red green blue and the other properties optional, any order).
 // InputError naming the file for a malformed header or a short body.
 std::vector<CloudPoint> ReadPointCloudPly(const std::filesystem::path& path);
+// The same for a file's bytes already in memory; `source` names them in errors.
+std::vector<CloudPoint> ParsePointCloudPly(const std::string& data, const std::string& source);
 
 }  // namespace mgso::io

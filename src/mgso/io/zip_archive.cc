@@ -1,5 +1,7 @@
 #include "mgso/io/zip_archive.h"
 
+#include <algorithm>
+
 #include "mgso/util/error.h"
 
 #ifdef MGSO_HAVE_LIBZIP
@@ -9,6 +11,13 @@
 namespace mgso::io {
 
 #ifdef MGSO_HAVE_LIBZIP
+
+namespace {
+// Reading a member: the buffer reserved up front from the entry's size (beyond it, the
+// vector grows as data arrives), and the chunk read at a time.
+constexpr zip_uint64_t kMaxReserveBytes = zip_uint64_t{64} << 20;
+constexpr std::size_t kReadChunkBytes = std::size_t{64} << 10;
+}  // namespace
 
 struct ZipArchive::Handle {
   zip_t* archive = nullptr;
@@ -52,14 +61,22 @@ std::vector<std::uint8_t> ZipArchive::Read(const std::string& name) const {
   if (file == nullptr) {
     throw InputError(source, std::string("cannot be opened: ") + zip_strerror(handle_->archive));
   }
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(stat.size));
-  const zip_int64_t read = zip_fread(file, bytes.data(), bytes.size());
+  // The size in the archive's directory is only a claim: read in chunks, so that a corrupt or
+  // hostile archive costs the memory its data really decompresses to, not what it claims.
+  std::vector<std::uint8_t> bytes;
+  bytes.reserve(static_cast<std::size_t>(std::min<zip_uint64_t>(stat.size, kMaxReserveBytes)));
+  std::uint8_t chunk[kReadChunkBytes];
+  zip_int64_t read = 0;
+  while (static_cast<zip_uint64_t>(bytes.size()) <= stat.size &&
+         (read = zip_fread(file, chunk, sizeof(chunk))) > 0) {
+    bytes.insert(bytes.end(), chunk, chunk + read);
+  }
   const std::string error = read < 0 ? zip_file_strerror(file) : "";
   zip_fclose(file);
   if (read < 0) throw InputError(source, "cannot be read: " + error);
-  if (static_cast<std::uint64_t>(read) != stat.size) {
-    throw InputError(source, "is truncated (" + std::to_string(read) + " of " +
-                                 std::to_string(stat.size) + " bytes)");
+  if (static_cast<zip_uint64_t>(bytes.size()) != stat.size) {
+    throw InputError(source, "holds " + std::to_string(bytes.size()) + " bytes, its entry says " +
+                                 std::to_string(stat.size) + " (corrupt or truncated)");
   }
   return bytes;
 }

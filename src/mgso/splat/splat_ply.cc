@@ -416,8 +416,10 @@ void WriteSplatPly(const std::filesystem::path& path, const Gaussians& gaussians
 }
 
 Gaussians ReadSplatPly(const std::filesystem::path& path) {
-  const std::string source = path.string();
-  const std::string data = io::ReadTextFile(path);
+  return ParseSplatPly(io::ReadTextFile(path), path.string());
+}
+
+Gaussians ParseSplatPly(const std::string& data, const std::string& source) {
   const Header header = ParseHeader(data, source);
   CheckRequiredProperties(header, source);
   const int degree = DegreeFromFRest(header, source);

@@ -38,6 +38,8 @@ void WriteSplatPly(const std::filesystem::path& path, const Gaussians& gaussians
 // binary_little_endian, any numeric scalar property type (float and double included).
 // Throws InputError naming the file and the problem for malformed or unsupported input.
 Gaussians ReadSplatPly(const std::filesystem::path& path);
+// The same for a file's bytes already in memory; `source` names them in errors.
+Gaussians ParseSplatPly(const std::string& data, const std::string& source);
 
 // The header WriteSplatPly writes for n Gaussians with f_rest_count f_rest properties.
 std::string SplatPlyHeader(std::int64_t n, int f_rest_count);

@@ -1,0 +1,5 @@
+# comment
+nested: &n
+  scale: 1
+mode: ~
+value: .inf

@@ -1,0 +1,1 @@
+{flag: false, numbers: [], nested: {levels: [4]}, dataset: {format: auto, fov_deg: 60}}
