@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <ostream>
 #include <string>
 #include <vector>
 
@@ -35,30 +34,20 @@ std::vector<std::uint8_t> ReadBytes(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-class FuzzRegression : public testing::TestWithParam<FuzzTarget> {};
-
-}  // namespace
-
-// The target's name in gtest's messages (instead of its bytes).
-void PrintTo(const FuzzTarget& target, std::ostream* out) { *out << target.name; }
-
-namespace {
-
-TEST_P(FuzzRegression, EveryCorpusAndRegressionInputIsHandled) {
-  const FuzzTarget& target = GetParam();
-  const std::vector<std::filesystem::path> inputs = InputsOf(std::string(target.name));
-  EXPECT_FALSE(inputs.empty()) << "no seed inputs under fuzz/corpus/" << target.name;
-  for (const std::filesystem::path& input : inputs) {
-    SCOPED_TRACE(input.string());
-    const std::vector<std::uint8_t> bytes = ReadBytes(input);
-    EXPECT_NO_THROW(target.run(bytes.data(), bytes.size()));
+// One test for all targets: ctest starts a process per test, which would cost more than the
+// inputs themselves (all of them run in about 0.2 s).
+TEST(FuzzRegression, EveryTargetHandlesItsCorpusAndRegressions) {
+  for (const FuzzTarget& target : AllFuzzTargets()) {
+    SCOPED_TRACE(std::string(target.name));
+    const std::vector<std::filesystem::path> inputs = InputsOf(std::string(target.name));
+    EXPECT_FALSE(inputs.empty()) << "no seed inputs under fuzz/corpus/" << target.name;
+    for (const std::filesystem::path& input : inputs) {
+      SCOPED_TRACE(input.string());
+      const std::vector<std::uint8_t> bytes = ReadBytes(input);
+      EXPECT_NO_THROW(target.run(bytes.data(), bytes.size()));
+    }
   }
 }
-
-INSTANTIATE_TEST_SUITE_P(AllTargets, FuzzRegression, testing::ValuesIn(AllFuzzTargets()),
-                         [](const testing::TestParamInfo<FuzzTarget>& target_info) {
-                           return std::string(target_info.param.name);
-                         });
 
 }  // namespace
 }  // namespace mgso::fuzz

@@ -28,7 +28,7 @@ FUZZ_EXECUTABLES=()
 for target in "${TARGETS[@]}"; do FUZZ_EXECUTABLES+=(--target "mgso_fuzz_$target"); done
 cmake --build "$BUILD_DIR" -j"$JOBS" "${FUZZ_EXECUTABLES[@]}"
 
-# Leaks are reported too; OpenCV's codecs keep one thread pool, which is not a leak per input.
+# Leaks are failures too (suppressions: third-party code only, tests/lsan.supp).
 export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=0"
 export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

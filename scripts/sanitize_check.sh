@@ -3,7 +3,7 @@
 # (MGSO_ASAN, build-asan/, RelWithDebInfo) and runs every ctest test in it: an invalid memory
 # access, a leak or undefined behaviour fails the test that meets it (UBSan does not recover,
 # LeakSanitizer reports at exit). Suppressions (third-party code only) are in tests/lsan.supp.
-# About 25 min to build and longer than the Release suite to run on 2 cores.
+# Slow: about 270 build steps, each slower than in Release, and tests several times slower.
 # docs/reliability.md. Arguments go to ctest (e.g. -L io, -R Ply); MGSO_TARGETS builds only
 # those targets (ctest then runs the tests of the binaries built), e.g.
 #   MGSO_TARGETS="mgso_io_test mgso_fuzz_test" scripts/sanitize_check.sh
