@@ -159,7 +159,7 @@ TEST_F(StopTest, ASecondSignalStopsAtOnceAndWhatIsWrittenStaysWhole) {
   WaitFor(out / "config.yaml", *run);
   std::this_thread::sleep_for(milliseconds(1000));
   run->Signal(SIGINT);
-  std::this_thread::sleep_for(milliseconds(50));
+  std::this_thread::sleep_for(milliseconds(300));  // a repeat within 100 ms is the same request
   run->Signal(SIGINT);
   EXPECT_EQ(run->Wait(), 128 + SIGINT) << run->Output();
   ExpectRunOutputs(out, /*whole_or_absent=*/true);

@@ -2,6 +2,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 
 #include <unistd.h>
 
@@ -19,13 +20,28 @@ std::atomic<bool> g_installed{false};
 constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
 struct sigaction g_previous[3];
 
+// A repeat within this long of the first is the same request: `timeout` signals both the
+// command and its process group, so the command gets two at once.
+constexpr long long kRepeatWindowNs = 100'000'000;
+std::atomic<long long> g_first_ns{0};
+
+long long MonotonicNs() {  // clock_gettime is async-signal-safe
+  timespec t{};
+  ::clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<long long>(t.tv_sec) * 1'000'000'000LL + t.tv_nsec;
+}
+
 extern "C" void OnStopSignal(int signal) {
   int none = 0;
-  if (!g_signal.compare_exchange_strong(none, signal)) {
-    // A second request: stop now (only async-signal-safe calls here).
+  if (g_signal.compare_exchange_strong(none, signal)) {
+    g_first_ns.store(MonotonicNs());
+    g_interrupted.store(true);
+    return;
+  }
+  // A second request: stop now (only async-signal-safe calls here).
+  if (MonotonicNs() - g_first_ns.load() >= kRepeatWindowNs) {
     ::_exit(InterruptedExitStatus(g_signal.load()));
   }
-  g_interrupted.store(true);
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
 // stops reading input, writes every output for what it processed, and exits with
 // 128 + the signal's number (130 for SIGINT). A second signal stops the process at once
 // with that status: every output is written atomically (mgso/util/atomic_file.h), so what
-// is already on disk stays whole.
+// is already on disk stays whole. (One within 100 ms of the first counts as the same
+// request: `timeout` sends its signal to the command and to its process group.)
 
 #include <atomic>
 
