@@ -61,7 +61,9 @@ std::pair<double, double> PoseCsvTimeRange(const std::filesystem::path& path) {
   if (lines.empty()) throw InputError(path.string(), "ground-truth file has no poses");
   const auto time_of = [&](const TextLine& line) {
     const auto tokens = SplitTokens(line.text, /*comma_separated=*/true);
-    return NanosecondsToSeconds(ParseNanoseconds(tokens.at(0), path.string(), line.number));
+    // (A line of separators only has no tokens: found by the euroc_csv fuzz target.)
+    if (tokens.empty()) throw InputError(path.string(), line.number, "expected a timestamp");
+    return NanosecondsToSeconds(ParseNanoseconds(tokens[0], path.string(), line.number));
   };
   return {time_of(lines.front()), time_of(lines.back())};
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numeric>
 
@@ -30,6 +31,26 @@ struct PosedImages {
   std::vector<int> train_dataset_index;  // dataset frame of each training image
 };
 
+}  // namespace
+
+void RequireFramesFitInMemory(long long frames, int width, int height,
+                              std::uintmax_t physical_bytes, const std::string& dataset) {
+  constexpr double kBytesPerPixel = 3.0 + 3.0 * sizeof(float);
+  const double needed =
+      kBytesPerPixel * static_cast<double>(width) * height * std::max(0LL, frames);
+  if (physical_bytes == 0 || needed <= 0.5 * static_cast<double>(physical_bytes)) return;
+  char text[256];
+  std::snprintf(text, sizeof(text),
+                "%lld frames of %dx%d need about %.1f GB of memory to train on (%.0f bytes a "
+                "pixel), more than half of this machine's %.1f GB; train on fewer frames "
+                "(frame_step, last_frame) or at a smaller --scale",
+                frames, width, height, needed / 1e9, kBytesPerPixel,
+                static_cast<double>(physical_bytes) / 1e9);
+  throw InputError(dataset, text);
+}
+
+namespace {
+
 PosedImages LoadPosedImages(io::Dataset& dataset, const TrainConfig& config,
                             const Undistorter& undistorter) {
   PosedImages images;
@@ -46,6 +67,9 @@ PosedImages LoadPosedImages(io::Dataset& dataset, const TrainConfig& config,
               std::to_string(undistorter.output().height) + " images " +
               std::to_string(camera.width) + "x" + std::to_string(camera.height) +
               "; training needs at least " + std::to_string(kMinTrainPixels) + " pixels a side");
+  RequireFramesFitInMemory((end - config.first_frame + config.frame_step - 1) / config.frame_step,
+                           camera.width, camera.height, PhysicalMemoryBytes(),
+                           dataset.info().path.string());
   int unposed = 0;
   for (int i = config.first_frame; i < end; i += config.frame_step) {
     io::Frame frame = dataset.ReadFrame(i);

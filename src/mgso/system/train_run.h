@@ -5,6 +5,7 @@
 // steps, with the held-out PSNR/SSIM measured along the way.
 
 #include <atomic>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -118,6 +119,14 @@ struct TrainRunResult {
 // result then holds the map as it is (a checkpoint) and skips the final evaluation.
 TrainRunResult RunTraining(io::Dataset& dataset, const TrainConfig& config,
                            ProgressReporter* progress, const std::atomic<bool>* stop = nullptr);
+
+// `mgso train` holds every frame in memory: its 8-bit colour and, for training views, the
+// float target (15 bytes per pixel in all). Throws InputError naming the dataset when
+// `frames` frames of width × height need more than half of `physical_bytes` (0: unknown,
+// no check), so that a long sequence fails up front with what to change instead of in an
+// allocation halfway through loading.
+void RequireFramesFitInMemory(long long frames, int width, int height,
+                              std::uintmax_t physical_bytes, const std::string& dataset);
 
 // Box-downscales by an integer factor; the camera moves with it (pixel centres at integer
 // coordinates: c' = (c + ½)/f − ½, f' = f/factor).
