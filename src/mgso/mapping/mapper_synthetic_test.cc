@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <deque>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -126,12 +127,17 @@ TEST_F(MapperSynthetic, TrainingRaisesKeyframePsnrFarAboveTheSeededMap) {
       seeded_stats.gaussians_seeded, seeded_stats.points_considered, seeded_stats.points_covered,
       seeded_stats.seeding_passes, seeded_stats.seeding_ms / seeded_stats.seeding_passes,
       seeded_psnr);
+  // One count per pyramid level (two with the default [8] schedule: ASan caught a third
+  // read past the end).
+  std::string levels;
+  for (const int n : stats.iterations_per_level) {
+    levels += (levels.empty() ? "" : "/") + std::to_string(n);
+  }
   std::printf(
-      "  trained: %d iterations (levels %d/%d/%d), %d Gaussians (%lld seeded, %lld cloned, "
+      "  trained: %d iterations (levels %s), %d Gaussians (%lld seeded, %lld cloned, "
       "%lld split, %lld pruned), PSNR %.2f dB\n",
-      stats.iterations, stats.iterations_per_level[0], stats.iterations_per_level[1],
-      stats.iterations_per_level[2], stats.output_gaussians, stats.gaussians_seeded, stats.cloned,
-      stats.split, stats.pruned, trained_psnr);
+      stats.iterations, levels.c_str(), stats.output_gaussians, stats.gaussians_seeded,
+      stats.cloned, stats.split, stats.pruned, trained_psnr);
 
   EXPECT_EQ(stats.keyframes, kKeyframes);
   // Each keyframe's grid sees mostly the same room: the alpha test must keep the map far

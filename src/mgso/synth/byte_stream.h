@@ -52,7 +52,8 @@ class ByteReader {
     std::uint64_t count = 0;
     if (!Value(&count) || count > (bytes_.size() - offset_) / sizeof(T)) return false;
     out->resize(count);
-    std::memcpy(out->data(), bytes_.data() + offset_, count * sizeof(T));
+    // (memcpy from or to a null pointer is undefined even for 0 bytes: UBSan.)
+    if (count > 0) std::memcpy(out->data(), bytes_.data() + offset_, count * sizeof(T));
     offset_ += count * sizeof(T);
     return true;
   }
