@@ -78,11 +78,9 @@ OutputFolder::OutputFolder(const fs::path& path) : path_(path) {
                                          (owner.empty() ? std::string() : " (pid " + owner + ")") +
                                          "; wait for it or choose another --output");
   }
+  // The pid is only for the message of a refused run; the lock holds without it.
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(lock_fd_, 0) != 0 ||
-      ::pwrite(lock_fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
-    // Only the message of a refused run needs the pid; the lock itself holds.
-  }
+  if (::ftruncate(lock_fd_, 0) == 0) (void)!::pwrite(lock_fd_, pid.data(), pid.size(), 0);
   try {
     ClearEarlierOutputs(path_);
   } catch (...) {

@@ -44,15 +44,25 @@ TEST(OutputFolder, CreatesTheFolderAndRefusesASecondOwner) {
 TEST(OutputFolder, ALockOfAKilledOwnerDoesNotBlock) {
   testing::ScopedTempDir dir;
   const fs::path out = dir.path() / "run";
+  // The child owns the folder and says so through a pipe (polling with ErrorOf from here
+  // would take the lock itself and race the child for it).
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    OutputFolder owned(out);
-    ::pause();
-    ::_exit(0);
+    try {
+      OutputFolder owned(out);
+      (void)!::write(ready[1], "1", 1);
+      ::pause();
+    } catch (...) {
+    }
+    ::_exit(1);
   }
-  // Wait for the child to own it, then kill it.
-  for (int k = 0; k < 500 && ErrorOf(out).empty(); ++k) ::usleep(10000);
+  ::close(ready[1]);
+  char owned = 0;
+  ASSERT_EQ(::read(ready[0], &owned, 1), 1);
+  ::close(ready[0]);
   EXPECT_NE(ErrorOf(out), "");
   ::kill(child, SIGKILL);
   int status = 0;
