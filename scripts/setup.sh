@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs every Debian package MGSO needs (Debian 12). Idempotent: when everything is
-# already installed it only checks, in well under a second. Runs apt-get as root (or
-# through sudo when not root).
+# Installs every Debian package MGSO needs (Debian 12), then the viewer's front-end packages
+# (npm ci from src/mgso/viewer/web/package-lock.json). Idempotent: when everything is
+# already installed it only checks, in about a second. Runs apt-get as root (or through sudo
+# when not root).
 set -euo pipefail
 
 PACKAGES=(
@@ -16,7 +17,14 @@ PACKAGES=(
   jq
   # fuzzing (scripts/fuzz.sh: clang's libFuzzer and sanitizer runtimes)
   clang libclang-rt-14-dev
+  # the browser viewer: its HTTP server, and headless Chromium for its tests
+  libcpp-httplib-dev chromium
 )
+# Node.js and npm build the viewer's front end: Debian's, unless the machine already has a
+# node and an npm (another nodejs package may bundle npm, and Debian's npm conflicts with it).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for pkg in "${PACKAGES[@]}"; do
@@ -24,8 +32,23 @@ for pkg in "${PACKAGES[@]}"; do
   [[ "$status" == "install ok installed" ]] || missing+=("$pkg")
 done
 
+# The front end's packages, exactly as the lockfile pins them, when they are missing or
+# older than the lockfile (npm ci removes node_modules first).
+install_front_end() {
+  local web
+  web="$(cd "$(dirname "$0")/.." && pwd)/src/mgso/viewer/web"
+  local installed="$web/node_modules/.package-lock.json"
+  if [[ -f "$installed" && ! "$web/package-lock.json" -nt "$installed" ]]; then
+    echo "setup: viewer front-end packages present"
+    return
+  fi
+  echo "setup: npm ci in $web"
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
+}
+
 if [[ ${#missing[@]} -eq 0 ]]; then
   echo "setup: all ${#PACKAGES[@]} packages present"
+  install_front_end
   exit 0
 fi
 
@@ -41,4 +64,5 @@ echo "setup: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+install_front_end
 echo "setup: done"

@@ -34,3 +34,22 @@ mgso_add_e2e_test(eval_command_test mgso::eval mgso::image mgso::io)
 mgso_add_e2e_test(run_command_test mgso::eval mgso::io mgso::splat COST 40)
 mgso_add_e2e_test(stop_test mgso::io mgso::splat COST 40)
 mgso_add_e2e_test(bad_input_test mgso::image)
+
+# The viewer in headless Chromium (tests/viewer/*.mjs, puppeteer-core from the front end's
+# node_modules): `mgso view` on a small run, and a short `mgso run --view`. Each gets an
+# empty scratch folder. Without the front end's packages (scripts/setup.sh) they fail and
+# say so rather than pass unrun.
+foreach(viewer_test browser_test live_test)
+  set(scratch ${CMAKE_BINARY_DIR}/viewer-tests/${viewer_test})
+  if(MGSO_VIEWER_FRONT_END)
+    add_test(NAME Viewer.${viewer_test}
+             COMMAND sh -c "rm -rf \"$1\" && mkdir -p \"$1\" && exec \"$2\" \"$3\" --mgso \"$4\" --work \"$1\""
+                     sh ${scratch} ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/viewer/${viewer_test}.mjs
+                     $<TARGET_FILE:mgso>)
+  else()
+    add_test(NAME Viewer.${viewer_test}
+             COMMAND sh -c "echo 'the viewer front end is not built: run scripts/setup.sh, then rebuild' >&2; exit 1")
+  endif()
+  set_tests_properties(Viewer.${viewer_test} PROPERTIES LABELS "e2e;viewer" TIMEOUT 300
+                       COST 60 ENVIRONMENT "${MGSO_TEST_ENVIRONMENT}" FIXTURES_REQUIRED render_cache)
+endforeach()

@@ -104,6 +104,13 @@ void ExpectCompleteOutputs(const fs::path& out, int frames, TrackingBounds bound
   EXPECT_GT(m["tracking_fps"].get<double>(), 0.0);
   EXPECT_GT(m["wall_s"].get<double>(), 0.0);
   EXPECT_GT(m["peak_rss_mb"].get<double>(), 10.0);
+  // The map's camera (what mgso view renders with): the synthetic 320×240 pinhole.
+  ASSERT_TRUE(m.contains("camera"));
+  EXPECT_EQ(m["camera"]["width"], 320);
+  EXPECT_EQ(m["camera"]["height"], 240);
+  EXPECT_GT(m["camera"]["fx"].get<double>(), 100.0);
+  EXPECT_NEAR(m["camera"]["cx"].get<double>(), 159.5, 5.0);
+  EXPECT_NEAR(m["camera"]["cy"].get<double>(), 119.5, 5.0);
   ASSERT_TRUE(m.contains("ate_rmse_m"));
   EXPECT_LT(m["ate_percent_of_path"].get<double>(), bounds.max_ate_percent);
   ASSERT_TRUE(m["psnr_db"].is_number());

@@ -9,6 +9,8 @@ add_executable(mgso
   command_run.cc
   command_synth.cc
   command_train.cc
+  command_view.cc
   interrupt.cc)
 target_include_directories(mgso PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(mgso PRIVATE mgso::util mgso::camera mgso::io mgso::synth mgso::system CLI11::CLI11 mgso_compile_options)
+target_link_libraries(mgso PRIVATE mgso::util mgso::camera mgso::io mgso::synth mgso::system mgso::viewer CLI11::CLI11 mgso_compile_options)
+add_dependencies(mgso mgso_viewer_assets)

@@ -23,15 +23,18 @@
 #include "mgso/image/image_io.h"
 #include "mgso/io/config.h"
 #include "mgso/io/open_dataset.h"
+#include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/splat/splat_ply.h"
 #include "mgso/system/odometry_run.h"
 #include "mgso/system/output_folder.h"
 #include "mgso/system/run_outputs.h"
 #include "mgso/system/slam_run.h"
+#include "mgso/viewer/viewer_state.h"
 
 #include "apps/mgso/commands.h"
 #include "apps/mgso/config_args.h"
 #include "apps/mgso/interrupt.h"
+#include "apps/mgso/view_options.h"
 
 namespace mgso::app {
 namespace {
@@ -44,6 +47,43 @@ struct RunArgs {
   std::optional<int> final_iterations;
   double fps = 0.0;
   bool deterministic = false;
+  bool view = false;
+  ViewerArgs viewer;
+};
+
+// `--view`: the browser viewer of the run while it runs (docs/viewer.md). The run's threads
+// only offer it messages (system/live_updates.h); its own threads (ingest, HTTP) run at the
+// idle scheduling class.
+class LiveViewer {
+ public:
+  LiveViewer(const ViewerArgs& args, const std::filesystem::path& output,
+             const io::Dataset& dataset)
+      : state_(output, std::filesystem::absolute(output).lexically_normal().filename().string(),
+               odometry::FramePreparer(dataset.info()).camera()),
+        server_(state_, ServerOptionsFrom(args, /*live=*/true)) {
+    server_.Start();
+    AnnounceViewer(server_);
+    ingest_.emplace(state_, channel_);
+  }
+  // Pages still fetching what the run's end sent are served before the process ends.
+  ~LiveViewer() { server_.Linger(std::chrono::seconds(1), std::chrono::seconds(5)); }
+  system::LiveChannel* channel() { return &channel_; }
+  // The run has ended: its final map goes to the page (waiting for room: no thread of the
+  // run is left to hold up), the event streams end. The page stays served until the
+  // command returns.
+  void Finish(const system::SlamRunResult& result) {
+    if (result.map_segment >= 0) {
+      channel_.queue.Push(system::LiveMap{result.map_segment, result.mapping_iterations, result.map,
+                                          result.map_ids});
+    }
+    ingest_.reset();
+  }
+
+ private:
+  system::LiveChannel channel_;
+  viewer::ViewerState state_;
+  viewer::ViewerServer server_;
+  std::optional<viewer::LiveIngest> ingest_;
 };
 
 // Video files and live cameras run in real time unless told otherwise; datasets do not.
@@ -134,6 +174,11 @@ int RunRunCommand(const RunArgs& args) {
   const system::OutputFolder folder(args.output);
   const std::filesystem::path& out = folder.path();
   io::WriteTextFileAtomic(out / "config.yaml", io::OptionsToYaml(config));
+  std::optional<LiveViewer> live_viewer;
+  if (args.view) {
+    live_viewer.emplace(args.viewer, out, *dataset);
+    options.live = live_viewer->channel();
+  }
 
   system::SlamRunResult result;
   {
@@ -141,6 +186,7 @@ int RunRunCommand(const RunArgs& args) {
     ProgressReporter progress("run", dataset->size());
     result = system::RunSlam(*dataset, config, options, &progress);
   }
+  if (live_viewer) live_viewer->Finish(result);
   // Frames the run got to: tracked, dropped in real time, or passed over by the initializer
   // (frames_read also counts those still queued when a stop came).
   const int frames_processed =
@@ -226,6 +272,9 @@ Command RegisterRunCommand(CLI::App& app) {
       ->check(NonNegativeInteger());
   sub->add_flag("--deterministic", args->deterministic,
                 "one thread, fixed training iterations per frame: results repeat bit for bit");
+  sub->add_flag("--view", args->view,
+                "serve the live browser viewer while the run runs (prints its address)");
+  AddViewerOptions(sub, &args->viewer);
   return {sub, [args] { return RunRunCommand(*args); }};
 }
 

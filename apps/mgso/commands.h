@@ -41,5 +41,6 @@ Command RegisterOdometryCommand(CLI::App& app);
 Command RegisterTrainCommand(CLI::App& app);
 Command RegisterEvalCommand(CLI::App& app);
 Command RegisterRunCommand(CLI::App& app);
+Command RegisterViewCommand(CLI::App& app);
 
 }  // namespace mgso::app

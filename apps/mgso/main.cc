@@ -30,7 +30,7 @@ int RunMain(int argc, char** argv) {
   const std::vector<Command> commands = {
       RegisterRunCommand(app),   RegisterCalibCommand(app),    RegisterInfoCommand(app),
       RegisterSynthCommand(app), RegisterOdometryCommand(app), RegisterTrainCommand(app),
-      RegisterEvalCommand(app),
+      RegisterEvalCommand(app),  RegisterViewCommand(app),
   };
 
   try {

@@ -246,10 +246,7 @@ RunFolder ScanRunFolder(const fs::path& dir) {
 io::DatasetOptions DatasetOptionsFromConfig(const RunFolder& run) {
   io::DatasetOptions options;
   if (run.config.empty()) return options;
-  for (const auto& [key, value] :
-       io::ReadYamlLeaves(run.config, (run.dir / "config.yaml").string())) {
-    if (key.rfind("dataset.", 0) == 0) TrySetOption(options, key.substr(8), value, "config.yaml");
-  }
+  io::ApplyOptionsYamlSubtree(run.config, "config.yaml", "dataset.", options);
   return options;
 }
 

@@ -63,15 +63,20 @@ cv::Mat To8Bit(const cv::Mat& mat) {
   return out;
 }
 
-void WriteEncoded(const std::filesystem::path& path, const cv::Mat& mat) {
-  std::string ext = path.extension().string();
-  if (ext.empty()) throw InputError(path.string(), "has no file extension to choose a format");
+std::vector<std::uint8_t> Encode(const cv::Mat& mat, const std::string& extension,
+                                 const std::string& source) {
+  if (extension.empty()) throw InputError(source, "has no file extension to choose a format");
   std::vector<unsigned char> bytes;
   try {
-    if (!cv::imencode(ext, mat, bytes)) throw InputError(path.string(), "cannot encode image");
+    if (!cv::imencode(extension, mat, bytes)) throw InputError(source, "cannot encode image");
   } catch (const cv::Exception& e) {
-    throw InputError(path.string(), std::string("cannot encode image: ") + e.what());
+    throw InputError(source, std::string("cannot encode image: ") + e.what());
   }
+  return bytes;
+}
+
+void WriteEncoded(const std::filesystem::path& path, const cv::Mat& mat) {
+  const std::vector<std::uint8_t> bytes = Encode(mat, path.extension().string(), path.string());
   // Whole or absent after any stop (mgso/util/atomic_file.h).
   WriteFileAtomic(path,
                   std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
@@ -155,6 +160,12 @@ void WriteImage(const std::filesystem::path& path, const ImageRgb8& image) {
 
 void WriteImage(const std::filesystem::path& path, const ImageU16& image) {
   WriteEncoded(path, AsCvMat(image));
+}
+
+std::vector<std::uint8_t> EncodeImage(const ImageRgb8& image, const std::string& extension) {
+  cv::Mat bgr;
+  cv::cvtColor(AsCvMat(image), bgr, cv::COLOR_RGB2BGR);
+  return Encode(bgr, extension, "image encoded as " + extension);
 }
 
 }  // namespace mgso

@@ -31,5 +31,7 @@ ImageU16 ReadImageU16(const std::filesystem::path& path);
 void WriteImage(const std::filesystem::path& path, const ImageU8& image);
 void WriteImage(const std::filesystem::path& path, const ImageRgb8& image);
 void WriteImage(const std::filesystem::path& path, const ImageU16& image);
+// Encodes in memory in the format of a file extension (".png", ".jpg").
+std::vector<std::uint8_t> EncodeImage(const ImageRgb8& image, const std::string& extension);
 
 }  // namespace mgso

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mgso/testing/temp_dir.h"
+#include "mgso/util/error.h"
 
 namespace mgso {
 namespace {
@@ -34,6 +35,22 @@ TEST(ImageIo, PngRoundTripRgbGrayAnd16Bit) {
   EXPECT_EQ(info.source_channels, 1);
   EXPECT_EQ(gray_as_rgb(1, 1, 2), 200);
   EXPECT_EQ(ReadImageGray(dir.path() / "gray.png")(2, 2), 200);
+}
+
+TEST(ImageIo, EncodedInMemoryDecodesToTheSameRgb) {
+  ImageRgb8 rgb(6, 4);
+  for (std::size_t i = 0; i < rgb.num_values(); ++i) rgb.data()[i] = static_cast<uint8_t>(i * 11);
+  const std::vector<std::uint8_t> png = EncodeImage(rgb, ".png");
+  ASSERT_GT(png.size(), 8u);
+  EXPECT_EQ(png[1], 'P');  // \x89PNG
+  const ImageRgb8 back = DecodeImageRgb(png, "memory");
+  ASSERT_TRUE(back.SameSize(rgb));
+  for (std::size_t i = 0; i < rgb.num_values(); ++i) ASSERT_EQ(back.data()[i], rgb.data()[i]);
+  const std::vector<std::uint8_t> jpeg = EncodeImage(rgb, ".jpg");
+  EXPECT_EQ(jpeg[0], 0xFF);
+  EXPECT_EQ(jpeg[1], 0xD8);
+  EXPECT_THROW(EncodeImage(rgb, ".nosuchformat"), InputError);
+  EXPECT_THROW(EncodeImage(rgb, ""), InputError);
 }
 
 TEST(ImageIo, BadFilesGiveErrorsNamingTheFile) {

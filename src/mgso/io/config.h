@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mgso/util/file_read.h"
@@ -31,6 +32,17 @@ template <OptionsGroup Options>
 void ApplyOptionsYamlText(const std::string& text, const std::string& source, Options& options) {
   for (const auto& [key, value] : ReadYamlLeaves(text, source)) {
     SetOption(options, key, value, source);
+  }
+}
+
+// The keys under `prefix` (e.g. "dataset.") of a written config (a run's config.yaml) into
+// `options`, the prefix removed; keys that `options` does not have are ignored (a config of
+// another version of the program).
+template <OptionsGroup Options>
+void ApplyOptionsYamlSubtree(const std::string& text, const std::string& source,
+                             std::string_view prefix, Options& options) {
+  for (const auto& [key, value] : ReadYamlLeaves(text, source)) {
+    if (key.starts_with(prefix)) TrySetOption(options, key.substr(prefix.size()), value, source);
   }
 }
 

@@ -51,6 +51,7 @@ struct Mapper::Segment {
   splat::Gaussians pending;                 // the map until the first training step
   std::unique_ptr<splat::Trainer> trainer;  // from the first training step on
   std::vector<std::int32_t> hosts;          // per row of map(): the keyframe that seeded it
+  std::vector<std::uint32_t> ids;           // per row of map(): its identity (Mapper::Ids)
   std::vector<float> seeded_depths;         // camera depths seeded before training starts
 };
 
@@ -375,6 +376,7 @@ void Mapper::SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
 
 void Mapper::AddGaussians(Segment& segment, const splat::Gaussians& gaussians, int host) {
   segment.hosts.insert(segment.hosts.end(), static_cast<std::size_t>(gaussians.size()), host);
+  for (int i = 0; i < gaussians.size(); ++i) segment.ids.push_back(next_gaussian_id_++);
   if (segment.trainer) {
     segment.trainer->AddGaussians(gaussians);
   } else {
@@ -474,6 +476,7 @@ bool Mapper::TrainStep(int segment_id) {
       hosts[i] = segment->hosts[static_cast<std::size_t>(step.densify.origin[i])];
     }
     segment->hosts = std::move(hosts);
+    FollowDensification(step.densify, &segment->ids);
   }
   MGSO_CHECK(segment->hosts.size() == static_cast<std::size_t>(step.num_gaussians),
              segment->hosts.size() << " host ids for " << step.num_gaussians << " Gaussians");
@@ -523,6 +526,28 @@ int Mapper::output_segment() const {
 const splat::Gaussians& Mapper::Map(int segment) const {
   const Segment* found = FindSegment(segment);
   return found == nullptr ? empty_map_ : found->map();
+}
+
+std::vector<std::uint32_t> Mapper::Ids(int segment) const {
+  const Segment* found = FindSegment(segment);
+  return found == nullptr ? std::vector<std::uint32_t>{} : found->ids;
+}
+
+void Mapper::FollowDensification(const splat::DensifyResult& densify,
+                                 std::vector<std::uint32_t>* ids) {
+  // Rows after a pass: the survivors in order, then the clones, then the split children
+  // (densification.h). Survivors keep their ids; clones and children are new Gaussians.
+  const int added = densify.cloned + densify.split * options_.trainer.densification.split_count;
+  const int survivors = static_cast<int>(densify.origin.size()) - added;
+  MGSO_CHECK(survivors >= 0,
+             "densification added " << added << " of " << densify.origin.size() << " rows");
+  std::vector<std::uint32_t> followed(densify.origin.size());
+  for (std::size_t i = 0; i < followed.size(); ++i) {
+    followed[i] = static_cast<int>(i) < survivors
+                      ? (*ids)[static_cast<std::size_t>(densify.origin[i])]
+                      : next_gaussian_id_++;
+  }
+  *ids = std::move(followed);
 }
 
 std::vector<std::int32_t> Mapper::HostKeyframes(int segment) const {

@@ -16,6 +16,7 @@
 // Deterministic: the same events, options and seed give the same keyframe order, levels,
 // seeded Gaussians and trained map bit for bit (docs/mapping.md, "Determinism").
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -136,6 +137,10 @@ class Mapper {
   // The keyframe each row of Map(segment) is anchored to (the one that seeded it or its
   // parent); empty for an unknown segment.
   std::vector<std::int32_t> HostKeyframes(int segment) const;
+  // A stable identity for each row of Map(segment): a Gaussian keeps its id while it trains
+  // and through densification and pruning (which reorder rows); a clone or split child gets
+  // a new one, and ids are never reused within a run (the live viewer sends what changed).
+  std::vector<std::uint32_t> Ids(int segment) const;
   std::vector<int> segments() const;
   int current_segment() const { return current_segment_; }
   // A stored keyframe, if the segment holds it.
@@ -188,6 +193,8 @@ class Mapper {
   void SeedKeyframe(Segment& segment, TrainingKeyframe& keyframe,
                     const std::vector<odometry::KeyframePoint>& points, SeedPass pass);
   void AddGaussians(Segment& segment, const splat::Gaussians& gaussians, int host);
+  // The ids after a densification pass.
+  void FollowDensification(const splat::DensifyResult& densify, std::vector<std::uint32_t>* ids);
   bool CanTrain(const Segment& segment) const;
   void EnsureTrainer(Segment& segment);
   float SceneExtent(const Segment& segment) const;
@@ -210,6 +217,7 @@ class Mapper {
   std::vector<PendingSeed> pending_;
   int current_segment_ = -1;
   int iterations_ = 0;
+  std::uint32_t next_gaussian_id_ = 0;
   std::string render_priority_ = "normal";  // of the renderers' workers (SetRenderThreads)
   std::vector<float> full_target_;          // [H·W·3] scratch: a full-resolution target
   MapperStepInfo last_step_;

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -368,6 +370,65 @@ TEST(Mapper, HostsFollowTheirRowsThroughDensification) {
   ASSERT_EQ(static_cast<int>(hosts.size()), mapper.Map(0).size());
   for (const std::int32_t host : hosts) ASSERT_TRUE(host >= 1 && host <= 3) << host;
   EXPECT_TRUE(mapper.HostKeyframes(7).empty());
+}
+
+// Ids (what the live viewer diffs by) are unique, survive training and densification with
+// their row's Gaussian (one training step moves it by little), and new rows (seeded, cloned,
+// split children) get ids never used before.
+TEST(Mapper, GaussianIdsFollowTheirGaussiansThroughDensification) {
+  MapperOptions options = TestOptions();
+  options.trainer.densification.interval = 20;
+  Mapper mapper(options, MapperTestCamera());
+  std::uint32_t max_id_seen = 0;
+  int densify_steps_checked = 0;
+  int new_rows_in_densify_steps = 0;
+  for (int id = 1; id <= 3; ++id) {
+    mapper.Handle(Keyframe(id, 0, Pose(0.2 * id, 0.05 * id)));
+    for (int i = 0; i < 25; ++i) {
+      const std::vector<std::uint32_t> ids_before = mapper.Ids(0);
+      const std::vector<float> positions_before = mapper.Map(0).position;
+      ASSERT_EQ(static_cast<int>(ids_before.size()), mapper.Map(0).size());
+      std::map<std::uint32_t, int> row_before;
+      for (std::size_t r = 0; r < ids_before.size(); ++r) {
+        ASSERT_TRUE(row_before.emplace(ids_before[r], static_cast<int>(r)).second)
+            << "id " << ids_before[r] << " twice";
+      }
+      for (const std::uint32_t known : ids_before) max_id_seen = std::max(max_id_seen, known);
+      const int densify_steps = mapper.stats().densify_steps;
+      ASSERT_TRUE(mapper.TrainStep());
+
+      const std::vector<std::uint32_t> ids = mapper.Ids(0);
+      const splat::Gaussians& map = mapper.Map(0);
+      ASSERT_EQ(static_cast<int>(ids.size()), map.size());
+      std::set<std::uint32_t> unique(ids.begin(), ids.end());
+      ASSERT_EQ(unique.size(), ids.size());
+      int new_rows = 0;
+      for (std::size_t r = 0; r < ids.size(); ++r) {
+        const auto found = row_before.find(ids[r]);
+        if (found == row_before.end()) {
+          ASSERT_GT(ids[r], max_id_seen) << "a new row reused an id";
+          ++new_rows;
+          continue;
+        }
+        for (int k = 0; k < 3; ++k) {
+          ASSERT_NEAR(map.position[3 * r + k], positions_before[3 * found->second + k], 0.05)
+              << "id " << ids[r] << " now names another Gaussian";
+        }
+      }
+      if (mapper.stats().densify_steps > densify_steps) {
+        ++densify_steps_checked;
+        new_rows_in_densify_steps += new_rows;
+      } else {
+        ASSERT_EQ(new_rows, 0);
+        ASSERT_EQ(ids, ids_before);
+      }
+    }
+  }
+  EXPECT_GT(densify_steps_checked, 0);
+  EXPECT_EQ(
+      new_rows_in_densify_steps,
+      mapper.stats().cloned + mapper.stats().split * options.trainer.densification.split_count);
+  EXPECT_TRUE(mapper.Ids(7).empty());
 }
 
 TEST(Mapper, SegmentsKeepSeparateMapsAndTheLargestIsTheOutput) {

@@ -10,6 +10,11 @@ void AddRunMetrics(const SlamRunResult& result, const SlamRunOptions& options,
                    const SlamConfig& config, const io::SequenceInfo& info, std::uintmax_t map_bytes,
                    nlohmann::json* metrics) {
   (*metrics)["format"] = info.format;
+  // The undistorted pinhole of the map (DSO's pixel convention): what renders of map.ply at
+  // the trajectory's poses need (mgso view).
+  (*metrics)["camera"] = {{"width", result.camera.width}, {"height", result.camera.height},
+                          {"fx", result.camera.fx},       {"fy", result.camera.fy},
+                          {"cx", result.camera.cx},       {"cy", result.camera.cy}};
   (*metrics)["realtime"] = options.realtime;
   (*metrics)["deterministic"] = options.deterministic;
   (*metrics)["interrupted"] = result.interrupted;

@@ -24,7 +24,9 @@ void RunInline(SlamParts& parts, ProgressReporter* progress) {
     Stopwatch busy;
     const int frame_id = timed.frame->id;
     const double timestamp = timed.frame->timestamp;
+    const FramePtr frame = parts.options.live != nullptr ? timed.frame : nullptr;
     parts.odometry.AddFrame(std::move(timed.frame), &out);
+    parts.OfferLiveFrame(out, frame);
     handle_events();
     const double ms = busy.ElapsedMs();
     result.tracking_s += 1e-3 * ms;
@@ -32,6 +34,8 @@ void RunInline(SlamParts& parts, ProgressReporter* progress) {
     ++result.frames_tracked_in;
     for (int k = 0; k < parts.config.run.iterations_per_frame; ++k) parts.mapper.TrainStep();
     mapper_progress.Publish(parts.mapper);
+    parts.OfferLiveMap(parts.mapper);
+    parts.OfferLiveStats(0, mapper_progress.iterations.load(), mapper_progress.gaussians.load());
     if (progress != nullptr) {
       const double rate =
           mapper_progress.iterations.load() / std::max(1e-3, stream.ElapsedSeconds());

@@ -53,6 +53,53 @@ bool SlamParts::Stopped() const {
   return options.stop != nullptr && options.stop->load(std::memory_order_relaxed);
 }
 
+void SlamParts::OfferLiveFrame(const std::vector<odometry::OdometryEvent>& events,
+                               const FramePtr& frame) {
+  if (options.live == nullptr || frame == nullptr) return;
+  for (const odometry::OdometryEvent& event : events) {
+    const auto* pose = std::get_if<odometry::FramePoseEvent>(&event);
+    if (pose == nullptr || !pose->tracked || pose->frame_id != frame->id) continue;
+    LiveFrame live;
+    live.frame_id = pose->frame_id;
+    live.timestamp = pose->timestamp;
+    live.segment = pose->segment;
+    live.is_keyframe = pose->is_keyframe;
+    live.world_from_cam = pose->world_from_cam;
+    live.rgb = std::shared_ptr<const ImageRgb8>(frame, &frame->rgb);  // shares the frame
+    options.live->Offer(std::move(live), live_clock.ElapsedSeconds());
+    return;
+  }
+}
+
+void SlamParts::OfferLiveStats(int shed_level, int mapping_iterations, int gaussians) {
+  if (options.live == nullptr) return;
+  const double now = live_clock.ElapsedSeconds();
+  if (!options.live->StatsDue(now)) return;
+  LiveStats stats;
+  stats.frames_read = counts.read.load(std::memory_order_relaxed);
+  stats.tracked = result.frames_tracked_in;
+  stats.dropped = counts.dropped.load(std::memory_order_relaxed);
+  stats.keyframes = odometry.stats().keyframes;
+  stats.gaussians = gaussians;
+  stats.iterations = mapping_iterations;
+  stats.shed_level = shed_level;
+  stats.elapsed_s = now;
+  options.live->Offer(stats, now);
+}
+
+void SlamParts::OfferLiveMap(const mapping::Mapper& trained) {
+  if (options.live == nullptr) return;
+  const double now = live_clock.ElapsedSeconds();
+  if (!options.live->MapDue(now)) return;
+  LiveMap live;
+  live.segment = trained.output_segment();
+  if (live.segment < 0) return;
+  live.iterations = trained.iterations();
+  live.map = trained.Map(live.segment);
+  live.ids = trained.Ids(live.segment);
+  options.live->Offer(std::move(live), now);
+}
+
 void SlamParts::CollectPoints(const std::vector<odometry::OdometryEvent>& events) {
   for (const odometry::OdometryEvent& event : events) {
     if (const auto* final_event = std::get_if<odometry::KeyframeFinalEvent>(&event)) {
@@ -84,6 +131,8 @@ void RunFinalIterations(SlamParts& parts, int render_threads) {
   int& n = parts.result.final_iterations;
   for (n = 0; n < parts.config.run.final_iterations && !parts.Stopped(); ++n) {
     if (!mapper.TrainStep(mapper.output_segment())) break;
+    parts.OfferLiveMap(mapper);
+    parts.OfferLiveStats(0, mapper.iterations(), mapper.num_gaussians());
   }
   parts.result.cpu.final_s = watch.ElapsedSeconds();
 }
@@ -163,6 +212,8 @@ SlamRunResult RunSlam(io::Dataset& dataset, const SlamConfig& config, const Slam
   result.cpu.back_end_s = result.back_end.cpu_s;
   result.map_segment = parts.mapper.output_segment();
   result.map = parts.mapper.FinalMap();
+  result.map_ids = parts.mapper.Ids(result.map_segment);
+  result.camera = parts.reader.preparer().camera();
   for (const odometry::TrajectoryEntry& e : result.trajectory) {
     if (e.segment != result.map_segment || !e.brightness.known) continue;
     result.map_exposures.push_back(

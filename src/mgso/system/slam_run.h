@@ -41,6 +41,7 @@
 #include "mgso/odometry/odometry.h"
 #include "mgso/splat/gaussians.h"
 #include "mgso/system/config.h"
+#include "mgso/system/live_updates.h"
 #include "mgso/system/load_shedding.h"
 #include "mgso/util/options.h"
 #include "mgso/util/progress.h"
@@ -138,6 +139,9 @@ struct SlamRunOptions {
   // Set (e.g. by a SIGINT handler) to stop: the frames read so far are finished, no final
   // iterations run, and the result holds what was processed.
   const std::atomic<bool>* stop = nullptr;
+  // A live observer (the viewer of `mgso run --view`): the run offers it frames, stats and
+  // map snapshots and never waits for it (live_updates.h). Null: none.
+  LiveChannel* live = nullptr;
 };
 
 // Per-frame tracking latency: from the frame's release (its due time in real time) to the
@@ -172,10 +176,12 @@ struct ThreadCpu {
 };
 
 struct SlamRunResult {
+  PinholeCamera camera;  // the undistorted pinhole the map was trained with
   std::vector<odometry::TrajectoryEntry> trajectory;  // every tracked frame, final poses
   std::vector<odometry::TrajectoryEntry> keyframes;
   std::vector<io::CloudPoint> points;  // every keyframe's final points, world
   splat::Gaussians map;                // the output segment's map
+  std::vector<std::uint32_t> map_ids;  // its Gaussians' ids (mapping::Mapper::Ids)
   int map_segment = -1;
   // Every tracked frame of the map's segment with a known brightness: its exposure relative
   // to the map's colours (identity with mapping.exposure off).

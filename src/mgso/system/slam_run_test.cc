@@ -1,6 +1,8 @@
 #include "mgso/system/slam_run.h"
 
 #include <map>
+#include <optional>
+#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -160,6 +162,80 @@ TEST(RunSlam, ThreadedRealTimeCatchesUpAndKeepsTheTrajectoryConsistent) {
   for (std::size_t i = 1; i < result.frame_latencies.size(); ++i) {
     EXPECT_GT(result.frame_latencies[i].frame_id, result.frame_latencies[i - 1].frame_id);
   }
+}
+
+// The live observer's channel (mgso run --view): every tracked frame's pose and image, the
+// stats and the map with one id per Gaussian arrive in order; a channel nobody empties
+// only drops messages, it never holds the run up.
+TEST(RunSlam, OffersALiveObserverFramesStatsAndMapsWithoutWaiting) {
+  synth::SynthOptions synth;
+  synth.frames = 40;
+  synth.width = 320;
+  synth.height = 240;
+  synth.threads = 2;
+  MemoryDataset dataset(synth);
+  SlamConfig config;
+  config.run.final_iterations = 0;
+  SlamRunOptions options;
+  options.deterministic = true;
+  LiveChannel channel(4096);
+  channel.map_period_s = 0.0;
+  channel.stats_period_s = 0.0;
+  options.live = &channel;
+  const SlamRunResult result = RunSlam(dataset, config, options, nullptr);
+  EXPECT_EQ(channel.dropped.load(), 0);
+
+  std::vector<LiveFrame> frames;
+  std::vector<LiveStats> stats;
+  std::optional<LiveMap> last_map;
+  while (std::optional<LiveUpdate> update = channel.queue.TryPop()) {
+    if (auto* f = std::get_if<LiveFrame>(&*update)) frames.push_back(std::move(*f));
+    if (auto* s = std::get_if<LiveStats>(&*update)) stats.push_back(*s);
+    if (auto* m = std::get_if<LiveMap>(&*update)) last_map = std::move(*m);
+  }
+  // Every tracked frame once, in order, with its image; the poses are the tracking-time
+  // ones of the trajectory's frames (refined later only where keyframes moved). A segment's
+  // first frame has no tracking of its own: the initializer gives it its pose.
+  std::map<int, const odometry::TrajectoryEntry*> by_frame;
+  for (const odometry::TrajectoryEntry& e : result.trajectory) by_frame[e.frame_id] = &e;
+  EXPECT_EQ(frames.size() + static_cast<std::size_t>(result.odometry_stats.segments),
+            result.trajectory.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GT(frames[i].frame_id, frames[i - 1].frame_id);
+    }
+    const auto found = by_frame.find(frames[i].frame_id);
+    ASSERT_NE(found, by_frame.end())
+        << "frame " << frames[i].frame_id << " is not in the trajectory";
+    EXPECT_EQ(frames[i].segment, found->second->segment);
+    ASSERT_NE(frames[i].rgb, nullptr);
+    EXPECT_EQ(frames[i].rgb->width(), result.camera.width);
+    EXPECT_LT((frames[i].world_from_cam.translation() - found->second->world_from_cam.translation())
+                  .norm(),
+              0.05);
+  }
+  ASSERT_FALSE(stats.empty());
+  for (std::size_t i = 1; i < stats.size(); ++i) EXPECT_GE(stats[i].tracked, stats[i - 1].tracked);
+  EXPECT_EQ(stats.back().tracked, result.frames_tracked_in);
+  ASSERT_TRUE(last_map.has_value());
+  EXPECT_EQ(last_map->segment, result.map_segment);
+  ASSERT_EQ(static_cast<int>(last_map->ids.size()), last_map->map.size());
+  EXPECT_EQ(std::set<std::uint32_t>(last_map->ids.begin(), last_map->ids.end()).size(),
+            last_map->ids.size());
+  // The last keyframes seed after the last frame's offer: the result has the final map and
+  // its ids (what mgso run --view sends at the end).
+  EXPECT_GE(result.map.size(), last_map->map.size());
+  EXPECT_EQ(static_cast<int>(result.map_ids.size()), result.map.size());
+
+  // Nobody empties a one-message channel: the run is the same, the messages are dropped.
+  LiveChannel full(1);
+  full.map_period_s = 0.0;
+  full.stats_period_s = 0.0;
+  options.live = &full;
+  const SlamRunResult unobserved = RunSlam(dataset, config, options, nullptr);
+  EXPECT_GT(full.dropped.load(), 0);
+  EXPECT_EQ(unobserved.trajectory.size(), result.trajectory.size());
+  EXPECT_EQ(unobserved.map.position, result.map.position);  // deterministic: bit for bit
 }
 
 }  // namespace

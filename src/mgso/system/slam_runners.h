@@ -20,6 +20,13 @@ struct SlamParts {
   // Keeps the final points of the keyframes among `events` (points.ply).
   void CollectPoints(const std::vector<odometry::OdometryEvent>& events);
 
+  // The live observer's messages (options.live; nothing without one). Tracking thread:
+  // the pose of `frame` when `events` hold its tracked FramePoseEvent, and the stats when
+  // due. Mapping thread: a copy of the map when due.
+  void OfferLiveFrame(const std::vector<odometry::OdometryEvent>& events, const FramePtr& frame);
+  void OfferLiveStats(int shed_level, int mapping_iterations, int gaussians);
+  void OfferLiveMap(const mapping::Mapper& trained);
+
   const SlamConfig& config;
   const SlamRunOptions& options;
   ReaderCounts counts;
@@ -31,6 +38,7 @@ struct SlamParts {
   mapping::Mapper mapper;
   SlamRunResult result;
   std::vector<FrameLatency> latencies;  // per frame handed to the tracker
+  Stopwatch live_clock;                 // the live messages' periods
 };
 
 // What the mapping thread publishes for the tracker's progress line (the mapper itself

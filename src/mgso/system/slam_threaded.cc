@@ -83,8 +83,9 @@ struct MapperHold {
 // Events are received, not handled: their seeding passes run at the next training step, so
 // a thread that falls behind pays one pass per keyframe for the updates it finds queued
 // (Mapper::Receive).
-void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const MapperHold& hold,
+void RunMapperLoop(SlamParts& parts, EventQueue& events, const MapperHold& hold,
                    MapperProgress& progress, double* paused_s, double* yielded_s) {
+  mapping::Mapper& mapper = parts.mapper;
   for (;;) {
     while (std::optional<odometry::OdometryEvent> event = events.TryPop()) {
       mapper.Receive(*event);
@@ -103,6 +104,7 @@ void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const MapperHold
     }
     if (mapper.TrainStep()) {
       progress.Publish(mapper);
+      parts.OfferLiveMap(mapper);
       continue;
     }
     // Nothing to train on yet: wait for the next event.
@@ -112,6 +114,7 @@ void RunMapperLoop(mapping::Mapper& mapper, EventQueue& events, const MapperHold
   }
   mapper.SeedPending();  // the last keyframes' final passes
   progress.Publish(mapper);
+  parts.OfferLiveMap(mapper);
 }
 #pragma GCC diagnostic pop
 
@@ -153,7 +156,7 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
       if (config.run.mapper_threads > 0) {
         parts.mapper.SetRenderThreads(config.run.mapper_threads, config.run.mapper_priority);
       }
-      RunMapperLoop(parts.mapper, events, mapper_hold, mapper_progress, &result.mapper_paused_s,
+      RunMapperLoop(parts, events, mapper_hold, mapper_progress, &result.mapper_paused_s,
                     &result.mapper_yielded_s);
     } catch (...) {
       mapper_error = std::current_exception();
@@ -202,9 +205,11 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
     Stopwatch busy;
     const int frame_id = timed->frame->id;
     const double timestamp = timed->frame->timestamp;
+    const FramePtr frame = parts.options.live != nullptr ? timed->frame : nullptr;
     parts.odometry.AddFrame(std::move(timed->frame), &out);
     // The playback clock stands while a segment starts (run.hold_clock_while_initializing).
     parts.initializing.store(parts.odometry.starting_segment(), std::memory_order_release);
+    parts.OfferLiveFrame(out, frame);
     post_events();
     result.tracking_s += busy.ElapsedSeconds();
     parts.latencies.push_back(
@@ -212,6 +217,8 @@ void RunThreaded(SlamParts& parts, ProgressReporter* progress) {
          std::chrono::duration<double, std::milli>(SteadyClock::now() - timed->released).count(),
          timed->on_demand});
     ++result.frames_tracked_in;
+    parts.OfferLiveStats(level, mapper_progress.iterations.load(),
+                         mapper_progress.gaussians.load());
     if (progress != nullptr) {
       const double rate =
           mapper_progress.iterations.load() / std::max(1e-3, stream.ElapsedSeconds());
