@@ -76,17 +76,22 @@ class MemoryDataset : public io::Dataset {
   std::vector<io::Frame> frames_;
 };
 
+// The room at 320×240, rendered with two threads.
+synth::SynthOptions SmallSequence(int frames) {
+  synth::SynthOptions synth;
+  synth.frames = frames;
+  synth.width = 320;
+  synth.height = 240;
+  synth.threads = 2;
+  return synth;
+}
+
 // The real-time path on a stream ten times faster than its timestamps (frames every
 // 3.3 ms at 320×240): the back end falls behind and catches up by DSO's rule, the tracker
 // keeps tracking every frame it gets, and the trajectory stays consistent and accurate.
 // (At three times, 11 ms, a 2-core EPYC's back end kept up and nothing was caught up.)
 TEST(RunSlam, ThreadedRealTimeCatchesUpAndKeepsTheTrajectoryConsistent) {
-  synth::SynthOptions synth;
-  synth.frames = 90;
-  synth.width = 320;
-  synth.height = 240;
-  synth.threads = 2;
-  MemoryDataset dataset(synth);
+  MemoryDataset dataset(SmallSequence(90));
   SlamConfig config;
   config.run.final_iterations = 0;
   SlamRunOptions options;
@@ -168,12 +173,7 @@ TEST(RunSlam, ThreadedRealTimeCatchesUpAndKeepsTheTrajectoryConsistent) {
 // stats and the map with one id per Gaussian arrive in order; a channel nobody empties
 // only drops messages, it never holds the run up.
 TEST(RunSlam, OffersALiveObserverFramesStatsAndMapsWithoutWaiting) {
-  synth::SynthOptions synth;
-  synth.frames = 40;
-  synth.width = 320;
-  synth.height = 240;
-  synth.threads = 2;
-  MemoryDataset dataset(synth);
+  MemoryDataset dataset(SmallSequence(40));
   SlamConfig config;
   config.run.final_iterations = 0;
   SlamRunOptions options;
