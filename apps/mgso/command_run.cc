@@ -76,6 +76,15 @@ class LiveViewer {
       channel_.queue.Push(system::LiveMap{result.map_segment, result.mapping_iterations, result.map,
                                           result.map_ids});
     }
+    system::LiveStats totals;  // the run's own counts, the page's last word
+    totals.totals = true;
+    totals.frames_read = result.frames_read;
+    totals.tracked = result.frames_tracked_in;
+    totals.dropped = result.dropped_frames;
+    totals.keyframes = result.odometry_stats.keyframes;
+    totals.gaussians = result.map.size();
+    totals.iterations = result.mapping_iterations;
+    channel_.queue.Push(totals);
     ingest_.reset();
   }
 

@@ -44,6 +44,9 @@ struct LiveStats {
   int iterations = 0;      // mapping iterations so far
   int shed_level = 0;      // load_shedding.h
   double elapsed_s = 0.0;  // since the stream started
+  // The run's totals after the stream: counts only (elapsed_s is not set; rates keep their
+  // last values).
+  bool totals = false;
 };
 
 struct LiveMap {

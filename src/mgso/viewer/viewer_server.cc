@@ -120,8 +120,7 @@ void ViewerServer::Impl::Routes() {
   });
   server.Get("/api/trajectory",
              [this](const httplib::Request& request, httplib::Response& response) {
-               response.set_content(state.Trajectory(QueryNumber(request, "since")).dump(),
-                                    kJson);
+               response.set_content(state.Trajectory(QueryNumber(request, "since")).dump(), kJson);
              });
   server.Get("/api/points", [this](const httplib::Request&, httplib::Response& response) {
     const std::optional<std::string> points = state.Points();
@@ -165,7 +164,8 @@ void ViewerServer::Impl::Routes() {
     auto seen = std::make_shared<std::uint64_t>(0);
     event_clients.fetch_add(1);
     response.set_chunked_content_provider(
-        "text/event-stream", [this, seen](std::size_t, httplib::DataSink& sink) {
+        "text/event-stream",
+        [this, seen](std::size_t, httplib::DataSink& sink) {
           if (stopping.load()) {
             sink.done();
             return true;

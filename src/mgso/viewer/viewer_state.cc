@@ -77,6 +77,17 @@ void ViewerState::Apply(system::LiveUpdate update) {
     if (frame->is_keyframe) keyframes_.push_back(pose);
     latest_frame_ = std::move(*frame);
   } else if (auto* stats = std::get_if<system::LiveStats>(&update)) {
+    if (stats->totals) {  // counts only: the rates stay those of the stream's end
+      const Rates rates = RatesLocked();
+      final_rates_ = rates;
+      const int shed_level = stats_.shed_level;
+      stats_ = *stats;
+      stats_.shed_level = shed_level;
+      ++stats_sequence_;
+      lock.unlock();
+      stats_changed_.notify_all();
+      return;
+    }
     stats_ = *stats;
     recent_stats_.push_back(*stats);
     while (recent_stats_.size() > 2 && stats->elapsed_s - recent_stats_[1].elapsed_s >= 2.0) {
@@ -148,18 +159,25 @@ std::string ViewerState::Metrics() const {
   return metrics_;
 }
 
-json ViewerState::StatsLocked() const {
+ViewerState::Rates ViewerState::RatesLocked() const {
+  if (final_rates_) return *final_rates_;
   system::LiveStats base;  // a finished run: rates over the whole stream
   if (recent_stats_.size() >= 2) base = recent_stats_.front();
   const double elapsed = std::max(1e-3, stats_.elapsed_s - base.elapsed_s);
+  return {(stats_.tracked - base.tracked) / elapsed,
+          (stats_.iterations - base.iterations) / elapsed};
+}
+
+json ViewerState::StatsLocked() const {
+  const Rates rates = RatesLocked();
   return {{"frames", stats_.frames_read},
           {"tracked", stats_.tracked},
           {"dropped", stats_.dropped},
-          {"fps", (stats_.tracked - base.tracked) / elapsed},
+          {"fps", rates.fps},
           {"keyframes", stats_.keyframes},
           {"gaussians", map_ != nullptr ? map_versions_.size() : stats_.gaussians},
           {"iterations", stats_.iterations},
-          {"iterations_per_s", (stats_.iterations - base.iterations) / elapsed},
+          {"iterations_per_s", rates.iterations_per_s},
           {"shed_level", stats_.shed_level},
           {"map_version", map_versions_.version()},
           {"poses", estimate_.size()},

@@ -64,6 +64,11 @@ class ViewerState {
   void WakeAll() const;
 
  private:
+  struct Rates {
+    double fps = 0.0;
+    double iterations_per_s = 0.0;
+  };
+  Rates RatesLocked() const;
   nlohmann::json StatsLocked() const;
 
   const Mode mode_;
@@ -86,6 +91,7 @@ class ViewerState {
   // Live rates are over the last two seconds or so (from the oldest of these samples); a
   // finished run's over its stream.
   std::deque<system::LiveStats> recent_stats_;
+  std::optional<Rates> final_rates_;  // frozen once the run's totals came
   int map_iterations_ = 0;
   std::uint64_t stats_sequence_ = 1;
   bool done_ = false;

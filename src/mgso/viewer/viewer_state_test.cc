@@ -53,8 +53,8 @@ TEST(ViewerState, GrowsFromALiveRunsMessages) {
   for (int k = 0; k <= 8; ++k) {
     system::LiveStats stats;
     stats.elapsed_s = 0.5 * k;
-    stats.tracked = 10 * k;     // 20 frames/s
-    stats.iterations = 3 * k;   // 6 iterations/s
+    stats.tracked = 10 * k;    // 20 frames/s
+    stats.iterations = 3 * k;  // 6 iterations/s
     state.Apply(stats);
   }
   std::uint64_t sequence = 0;
@@ -66,6 +66,17 @@ TEST(ViewerState, GrowsFromALiveRunsMessages) {
   EXPECT_EQ(stats["frame_id"], 4);
   EXPECT_FALSE(stats["done"].get<bool>());
 
+  // The run's totals at the end: counts, the rates of the stream's end kept.
+  system::LiveStats totals;
+  totals.totals = true;
+  totals.tracked = 95;
+  totals.frames_read = 100;
+  state.Apply(totals);
+  const nlohmann::json end = state.WaitForStats(0, std::chrono::milliseconds(0), &sequence);
+  EXPECT_EQ(end["tracked"], 95);
+  EXPECT_EQ(end["frames"], 100);
+  EXPECT_NEAR(end["fps"].get<double>(), 20.0, 1e-9);
+
   const std::uint32_t version = stats["map_version"];
   state.Apply(MapOf(1, 4, 500));  // tracking lost: a new segment's map
   const MapDelta delta = ParseMapDelta(state.MapDelta(version));
@@ -76,7 +87,8 @@ TEST(ViewerState, GrowsFromALiveRunsMessages) {
   EXPECT_TRUE(state.FrameRender(5, ".png"));
 
   state.MarkDone();
-  const nlohmann::json last = state.WaitForStats(sequence, std::chrono::milliseconds(1000), &sequence);
+  const nlohmann::json last =
+      state.WaitForStats(sequence, std::chrono::milliseconds(1000), &sequence);
   EXPECT_TRUE(last["done"].get<bool>());
 }
 
