@@ -39,6 +39,13 @@ mgso_add_e2e_test(bad_input_test mgso::image)
 # node_modules): `mgso view` on a small run, and a short `mgso run --view`. Each gets an
 # empty scratch folder. Without the front end's packages (scripts/setup.sh) they fail and
 # say so rather than pass unrun.
+# Under the sanitizers every step is several times slower: their time limits stretch.
+set(MGSO_VIEWER_TEST_TIMEOUT 300)
+set(MGSO_VIEWER_TEST_ENVIRONMENT "${MGSO_TEST_ENVIRONMENT}")
+if(MGSO_ASAN OR MGSO_TSAN)
+  set(MGSO_VIEWER_TEST_TIMEOUT 1800)
+  list(APPEND MGSO_VIEWER_TEST_ENVIRONMENT "MGSO_TEST_TIME_SCALE=10")
+endif()
 foreach(viewer_test browser_test live_test)
   set(scratch ${CMAKE_BINARY_DIR}/viewer-tests/${viewer_test})
   if(MGSO_VIEWER_FRONT_END)
@@ -50,6 +57,7 @@ foreach(viewer_test browser_test live_test)
     add_test(NAME Viewer.${viewer_test}
              COMMAND sh -c "echo 'the viewer front end is not built: run scripts/setup.sh, then rebuild' >&2; exit 1")
   endif()
-  set_tests_properties(Viewer.${viewer_test} PROPERTIES LABELS "e2e;viewer" TIMEOUT 300
-                       COST 60 ENVIRONMENT "${MGSO_TEST_ENVIRONMENT}" FIXTURES_REQUIRED render_cache)
+  set_tests_properties(Viewer.${viewer_test} PROPERTIES LABELS "e2e;viewer"
+                       TIMEOUT ${MGSO_VIEWER_TEST_TIMEOUT} COST 60
+                       ENVIRONMENT "${MGSO_VIEWER_TEST_ENVIRONMENT}" FIXTURES_REQUIRED render_cache)
 endforeach()

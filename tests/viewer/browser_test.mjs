@@ -135,9 +135,9 @@ L.main(NAME, async () => {
   await L.launchBrowser();
   const { page, problems } = await L.openPage(origin, { verbose: options.verbose });
   const loadStart = Date.now();
-  await page.goto(url, { waitUntil: "domcontentloaded", timeout: 30000 });
+  await page.goto(url, { waitUntil: "domcontentloaded", timeout: L.scaled(30000) });
   try {
-    await page.waitForFunction("window.mgsoViewer && window.mgsoViewer.ready === true", { timeout: 60000, polling: 100 });
+    await page.waitForFunction("window.mgsoViewer && window.mgsoViewer.ready === true", { timeout: L.scaled(60000), polling: 100 });
   } catch {
     L.checkPageClean(problems, "while loading");
     throw new L.TestFailure(`window.mgsoViewer.ready not true within 60 s`);
@@ -205,7 +205,7 @@ L.main(NAME, async () => {
   // SIGINT stops the server (the page still open).
   const sigintAt = Date.now();
   server.child.kill("SIGINT");
-  const exit = await Promise.race([server.done, L.sleep(5000).then(() => null)]);
+  const exit = await Promise.race([server.done, L.sleep(L.scaled(5000)).then(() => null)]);
   L.check(exit !== null, `the server did not exit within 5 s of SIGINT:\n${L.tail(server)}`);
   const seconds = ((exit.at - sigintAt) / 1000).toFixed(2);
   L.log(`server after SIGINT: exit ${JSON.stringify({ code: exit.code, signal: exit.signal })} in ${seconds} s`);

@@ -34,6 +34,11 @@ export const CHROMIUM_ARGS = [
   "--use-angle=swiftshader",
 ];
 
+// Sanitizer builds run several times slower: their CTest sets MGSO_TEST_TIME_SCALE, which
+// stretches every time limit of these tests.
+export const TIME_SCALE = Math.max(1, Number(process.env.MGSO_TEST_TIME_SCALE) || 1);
+export const scaled = (ms) => ms * TIME_SCALE;
+
 const t0 = Date.now();
 export const elapsed = () => ((Date.now() - t0) / 1000).toFixed(1);
 export function log(...args) {
@@ -111,6 +116,7 @@ export function tail(record, n = 15) {
 export async function runToEnd(command, args, timeoutMs) {
   const started = Date.now();
   const record = start(command, args);
+  timeoutMs = scaled(timeoutMs);
   const timer = setTimeout(() => record.child.kill("SIGKILL"), timeoutMs);
   const exit = await record.done;
   clearTimeout(timer);
@@ -122,6 +128,7 @@ export async function runToEnd(command, args, timeoutMs) {
 
 // Waits for the `viewer: http://127.0.0.1:PORT/` line of a server process.
 export function waitForViewerUrl(record, timeoutMs) {
+  timeoutMs = scaled(timeoutMs);
   return new Promise((resolve, reject) => {
     const find = () => {
       for (const line of record.output) {
@@ -163,6 +170,7 @@ export async function cleanup() {
 
 // Runs the test body; prints the outcome, always cleans up, exits 0 on success.
 export async function main(name, body, { timeoutMs = 85000 } = {}) {
+  timeoutMs = scaled(timeoutMs);
   const onSignal = async () => {
     await cleanup();
     process.exit(1);

@@ -54,7 +54,7 @@ L.main(NAME, async () => {
   const origin = url.replace(/\/$/, "");
   L.log(`viewer line after ${((Date.now() - runStart) / 1000).toFixed(1)} s: ${url}`);
   const { page, problems } = await L.openPage(origin, { verbose: options.verbose });
-  const navigation = page.goto(url, { waitUntil: "domcontentloaded", timeout: 30000 }).catch((error) => ({ error }));
+  const navigation = page.goto(url, { waitUntil: "domcontentloaded", timeout: L.scaled(30000) }).catch((error) => ({ error }));
 
   const samples = [];
   while (!run.exited) {
