@@ -22,6 +22,10 @@ export async function getJSON(url, options) {
   return (await request(url, options)).json();
 }
 
+export async function getText(url, options) {
+  return (await request(url, options)).text();
+}
+
 export async function getBinary(url, options) {
   return (await request(url, options)).arrayBuffer();
 }

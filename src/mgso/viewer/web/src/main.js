@@ -1,7 +1,7 @@
 // MGSO viewer: a finished run (`mgso view RUN_DIR`) or a live one (`mgso run ... --view`),
 // through the HTTP API of docs/viewer_api.md only. Live and finished runs share one code
 // path: the map arrives as /api/map deltas, the trajectory as /api/trajectory?since=.
-import { getBinary, getJSON, HttpError, parseMapDelta, parsePoints } from "./api.js";
+import { getBinary, getJSON, getText, HttpError, parseMapDelta, parsePoints } from "./api.js";
 import { Viewer3D } from "./scene.js";
 import { Ui } from "./ui.js";
 import { fmtInt } from "./format.js";
@@ -102,6 +102,7 @@ function applyTrajectory(t) {
   viewer.setTrajectory(state.estimate, state.mapSegment);
   viewer.setGroundTruth(state.groundTruth);
   viewer.setKeyframes(state.camera, state.keyframes, state.mapSegment);
+  ui.plots.setTrajectory(state.estimate, state.groundTruth, state.mapSegment);
   const n = state.estimate.length;
   const atEnd = ui.setPoseCount(n);
   if (state.live) {
@@ -211,6 +212,20 @@ async function loadFiles() {
   } catch (error) {
     ui.noFiles("file list not available");
     reportFetchError("files", error);
+    return;
+  }
+  if (ui.plots.wantsLatency()) loadLatency();
+}
+
+// tracking_latency.txt of a finished run (asked for only when /api/files lists it: a 404
+// would be a console error).
+async function loadLatency() {
+  ui.plots.setLatencyPending(true);
+  try {
+    ui.plots.setLatencyText(await getText("/run/tracking_latency.txt"));
+  } catch (error) {
+    ui.plots.setLatencyText("");
+    reportFetchError("tracking latency", error);
   }
 }
 

@@ -1,6 +1,7 @@
 // The page around the 3D view: header, side panel sections, overlays.
 import { COLORS, SOURCE_COLORS } from "./scene.js";
 import { fmtInt, fmtLength, fmtNum, fmtSeconds, fmtSig, h, isNumber, runUrl } from "./format.js";
+import { PlotsPanel } from "./plots.js";
 
 const hex = (c) => `#${c.toString(16).padStart(6, "0")}`;
 const $ = (id) => document.getElementById(id);
@@ -127,7 +128,7 @@ export class Ui {
 
     // Plots and files.
     this.plotsBody = add("plots", "Plots");
-    this.plotsBody.append(h("div", { class: "muted small" }, "loading…"));
+    this.plots = new PlotsPanel(this.plotsBody, { onPick: (k) => this.handlers.onPose(k, true) });
     this.filesBody = add("files", "Files", { open: false });
     this.filesBody.append(h("div", { class: "muted small" }, "loading…"));
 
@@ -193,6 +194,7 @@ export class Ui {
     badge.className = `badge ${live ? "badge-live" : "badge-run"}`;
     this.statsTitle.textContent = live ? "Live" : "Run";
     this.sections.live.node.hidden = !live;
+    this.plots.setLive(live);
     const cam = info.camera;
     $("camera-info").textContent = cam ? `${cam.width}×${cam.height} · f ${fmtSig(cam.fx, 4)}` : "";
     this.layerRows.points.hidden = !info.has_points;
@@ -253,6 +255,7 @@ export class Ui {
     if (isNumber(s.map_version)) parts.push(`map v${s.map_version}`);
     if (s.done) parts.push("done");
     this.statsFoot.textContent = parts.join(" · ");
+    this.plots.addStats(s);
   }
 
   // Resolves when both have loaded (or failed).
@@ -267,6 +270,7 @@ export class Ui {
   // ---- metrics -----------------------------------------------------------------------
 
   setMetrics(m) {
+    this.plots.setMetrics(m);
     const body = this.metricsBody;
     body.replaceChildren();
     if (!m || Object.keys(m).length === 0) {
@@ -356,23 +360,14 @@ export class Ui {
   // ---- plots and files ---------------------------------------------------------------
 
   setFiles(files) {
-    const plots = files.filter((f) => /^report\/[^/]+\.png$/i.test(f));
-    this.plotsBody.replaceChildren();
-    if (plots.length === 0) {
-      this.plotsBody.append(h("div", { class: "muted small" }, "no report plots (mgso eval report RUN_DIR writes them)"));
-    } else {
-      this.plotsBody.append(h("div", { class: "plots" }, plots.map((f) =>
-        h("a", { href: runUrl(f), target: "_blank", rel: "noopener", class: "plot", title: f },
-          h("img", { src: runUrl(f), alt: f, loading: "lazy" }),
-          h("span", {}, f.slice("report/".length))))));
-    }
+    this.plots.setFiles(files);
     this.filesBody.replaceChildren(h("ul", { class: "files" }, files.map((f) =>
       h("li", {}, h("a", { href: runUrl(f), target: "_blank", rel: "noopener" }, f)))));
     this.sections.files.title.textContent = `Files (${files.length})`;
   }
 
   noFiles(text) {
-    this.plotsBody.replaceChildren(h("div", { class: "muted small" }, text));
+    this.plots.setFiles(null, text);
     this.filesBody.replaceChildren(h("div", { class: "muted small" }, text));
   }
 
