@@ -23,8 +23,11 @@ async function startRun(seqDir, runDir) {
     // The mapper at the normal class: at its default (idle) it gets no CPU time while CTest
     // runs another test beside this one, and the map would not grow during the stream
     // (what this test watches on the page, not the mapper's scheduling).
+    // Sanitizer builds track several times slower: the stream plays slower by the same
+    // factor, so that the mapper still trains (and the map grows) while frames arrive.
+    const rate = L.TIME_SCALE > 1 ? ["--fps", String(30 / L.TIME_SCALE)] : [];
     return L.start(options.mgso, ["run", seqDir, "--output", runDir, "--realtime", "--view", "--port", "0",
-      "--final-iterations", "0", "--set", "run.mapper_priority=normal"]);
+      "--final-iterations", "0", "--set", "run.mapper_priority=normal", ...rate]);
   }
   await L.runToEnd(options.mgso, ["run", seqDir, "--output", runDir, "--final-iterations", "0"], 60000);
   return L.start(process.execPath, [path.join(L.WEB_DIR, "dev_server.mjs"), runDir, "--port", "0",
