@@ -18,7 +18,7 @@ PACKAGES=(
   # fuzzing (scripts/fuzz.sh: clang's libFuzzer and sanitizer runtimes)
   clang libclang-rt-14-dev
   # the browser viewer: its HTTP server, and headless Chromium for its tests
-  libcpp-httplib-dev chromium
+  libcpp-httplib-dev chromium fonts-liberation
 )
 # Node.js and npm build the viewer's front end: Debian's, unless the machine already has a
 # node and an npm (another nodejs package may bundle npm, and Debian's npm conflicts with it).
