@@ -94,8 +94,11 @@ struct ViewerServer::Impl {
 void ViewerServer::Impl::Routes() {
   const bool idle = options.idle_priority;
   server.set_pre_routing_handler([this, idle](const httplib::Request&, httplib::Response&) {
-    thread_local bool lowered = false;
-    if (idle && !lowered) lowered = SetThisThreadsPriority("idle") || true;
+    thread_local bool lowered = false;  // once per pool thread (best effort: logged if not)
+    if (idle && !lowered) {
+      SetThisThreadsPriority("idle");
+      lowered = true;
+    }
     last_request.store(SteadyClock::now().time_since_epoch().count());
     return httplib::Server::HandlerResponse::Unhandled;
   });
