@@ -113,15 +113,30 @@ TEST(MapVersions, AResetOrAnUnknownVersionSendsEverythingAgain) {
 
 TEST(MapVersions, ForgottenRemovalsMakeLateClientsStartOver) {
   MapVersions versions;
-  Client late;
+  Client late, recent;
   splat::Gaussians g = Map(1);
   versions.Update(g, {0});
   late.Apply(versions);
-  // Many generations of one Gaussian each, each replacing the last.
-  for (std::uint32_t id = 1; id < 10000; ++id) versions.Update(g, {id});
-  late.Apply(versions);
-  ASSERT_EQ(late.held.size(), 1u);
-  EXPECT_EQ(late.held.begin()->first, 9999u);
+  // Many generations of one Gaussian each, each replacing the last: more removals than
+  // are kept.
+  for (std::uint32_t id = 1; id < 10000; ++id) {
+    versions.Update(g, {id});
+    if (id == 9990) recent.Apply(versions);
+  }
+  // The late client's removals are forgotten: it must start over (and gets only the live
+  // Gaussian, not 9999 removals).
+  const MapDelta for_late = ParseMapDelta(versions.DeltaSince(late.version));
+  EXPECT_TRUE(for_late.reset);
+  EXPECT_TRUE(for_late.removed.empty());
+  ASSERT_EQ(for_late.changed.size(), 1u);
+  EXPECT_EQ(for_late.changed[0].id, 9999u);
+  // A recent one gets the nine removals it missed, no reset.
+  const MapDelta for_recent = ParseMapDelta(versions.DeltaSince(recent.version));
+  EXPECT_FALSE(for_recent.reset);
+  EXPECT_EQ(for_recent.removed.size(), 9u);
+  recent.Apply(versions);
+  ASSERT_EQ(recent.held.size(), 1u);
+  EXPECT_EQ(recent.held.begin()->first, 9999u);
 }
 
 TEST(MapVersions, MalformedDeltasAreErrors) {

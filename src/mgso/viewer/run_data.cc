@@ -8,7 +8,7 @@
 
 #include "mgso/camera/undistorter.h"
 #include "mgso/eval/render_evaluation.h"
-#include "mgso/geometry/umeyama.h"
+#include "mgso/eval/trajectory_metrics.h"
 #include "mgso/io/config.h"
 #include "mgso/io/open_dataset.h"
 #include "mgso/io/trajectory.h"
@@ -154,35 +154,21 @@ std::vector<PoseRecord> AlignGroundTruth(const std::vector<io::TimedPose>& groun
   std::sort(sorted.begin(), sorted.end(), [](const io::TimedPose& a, const io::TimedPose& b) {
     return a.timestamp < b.timestamp;
   });
-  std::vector<Vec3d> from_gt, to_estimate;
+  std::vector<io::TimedPose> in_segment;
   for (const PoseRecord& e : estimate) {
-    if (e.segment != segment) continue;
-    auto it = std::lower_bound(sorted.begin(), sorted.end(), e.timestamp,
-                               [](const io::TimedPose& p, double t) { return p.timestamp < t; });
-    const io::TimedPose* best = nullptr;
-    for (auto c : {it, it == sorted.begin() ? it : std::prev(it)}) {
-      if (c == sorted.end()) continue;
-      if (best == nullptr ||
-          std::abs(c->timestamp - e.timestamp) < std::abs(best->timestamp - e.timestamp))
-        best = &*c;
-    }
-    if (best == nullptr || std::abs(best->timestamp - e.timestamp) > tolerance_s) continue;
-    from_gt.push_back(best->world_from_cam.translation());
-    to_estimate.push_back(e.world_from_cam.translation());
+    if (e.segment == segment) in_segment.push_back({e.timestamp, e.world_from_cam});
   }
-  if (from_gt.size() < 3) return {};
-  Eigen::Matrix3Xd source(3, from_gt.size()), target(3, from_gt.size());
-  for (std::size_t i = 0; i < from_gt.size(); ++i) {
-    source.col(static_cast<Eigen::Index>(i)) = from_gt[i];
-    target.col(static_cast<Eigen::Index>(i)) = to_estimate[i];
-  }
-  const std::optional<Sim3d> transform = AlignPoints(source, target, AlignmentType::kSim3);
-  if (!transform) return {};
+  // The ATE's association and alignment (reference ≈ alignment · estimate), inverted: the
+  // ground truth into the map's frame.
+  const std::optional<eval::AteResult> ate = eval::ComputeAte(
+      eval::AssociateByTimestamp(in_segment, sorted, tolerance_s), AlignmentType::kSim3);
+  if (!ate) return {};
+  const Sim3d into_map = ate->alignment.Inverse();
   std::vector<PoseRecord> aligned;
   aligned.reserve(sorted.size());
   for (const io::TimedPose& p : sorted) {
-    const SE3d pose(transform->rotation() * p.world_from_cam.rotation(),
-                    *transform * p.world_from_cam.translation());
+    const SE3d pose(into_map.rotation() * p.world_from_cam.rotation(),
+                    into_map * p.world_from_cam.translation());
     aligned.push_back({p.timestamp, segment, pose});
   }
   return aligned;
