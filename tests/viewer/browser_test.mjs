@@ -10,9 +10,6 @@
 // turned 180° does not; the drawn trajectory is trajectory.txt's; path traversal and
 // hidden or symlinked files answer 403/404 without leaking; SIGINT stops the server with
 // exit 0 (or 130) within 5 s.
-//
-// --mock serves the run with src/mgso/viewer/web/dev_server.mjs instead of `mgso view`
-// (for working on the page without the C++ server).
 import fs from "node:fs";
 import path from "node:path";
 import * as L from "./lib.mjs";
@@ -20,8 +17,7 @@ import { agree, describe, imageStatistics, pixelDifference } from "./compare.mjs
 
 const NAME = "browser_test";
 const argv = process.argv.slice(2);
-const mock = argv.includes("--mock");
-const options = L.parseArgs(argv.filter((a) => a !== "--mock"), `${NAME}.mjs`);
+const options = L.parseArgs(argv, `${NAME}.mjs`);
 
 function readTrajectoryFile(file) {
   const out = [];
@@ -35,13 +31,8 @@ function readTrajectoryFile(file) {
   return out;
 }
 
-async function startServer(runDir, seqDir) {
-  if (!mock) return L.start(options.mgso, ["view", runDir, "--port", "0"]);
-  const evalDir = path.join(options.work, "eval_render");
-  await L.runToEnd(options.mgso, ["eval", "render", seqDir, "--map", path.join(runDir, "map.ply"),
-    "--trajectory", path.join(runDir, "trajectory.txt"), "--every", "1", "--save", evalDir], 60000);
-  return L.start(process.execPath, [path.join(L.WEB_DIR, "dev_server.mjs"), runDir, "--port", "0",
-    "--dataset", seqDir, "--renders", evalDir]);
+function startServer(runDir) {
+  return L.start(options.mgso, ["view", runDir, "--port", "0"]);
 }
 
 async function checkPaths(port, runDir) {
@@ -125,7 +116,7 @@ L.main(NAME, async () => {
   const expected = readTrajectoryFile(path.join(runDir, "trajectory.txt"));
   L.check(expected.length >= 3, `trajectory.txt has ${expected.length} poses`);
 
-  const server = await startServer(runDir, seqDir);
+  const server = startServer(runDir);
   const { url, port } = await L.waitForViewerUrl(server, 20000);
   const origin = url.replace(/\/$/, "");
   L.log(`server: ${url}`);

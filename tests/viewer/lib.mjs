@@ -62,7 +62,7 @@ export function parseArgs(argv, name) {
     }
   }
   if (!options.mgso || !options.work) {
-    console.error(`usage: node ${name} --mgso /path/to/mgso --work SCRATCH_DIR [--mock] [--verbose]`);
+    console.error(`usage: node ${name} --mgso /path/to/mgso --work SCRATCH_DIR [--verbose]`);
     process.exit(2);
   }
   return options;

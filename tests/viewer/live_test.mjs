@@ -8,30 +8,23 @@
 // stats().frames every 0.5 s until the run exits. Passes when the Gaussian count grew
 // (strictly, between samples) at least twice and the frame count grew, with no console or
 // page errors and no request leaving the server, and the run exited 0.
-//
-// --mock replays an ordinary run with src/mgso/viewer/web/dev_server.mjs --live instead.
+
 import path from "node:path";
 import * as L from "./lib.mjs";
 
 const NAME = "live_test";
 const argv = process.argv.slice(2);
-const mock = argv.includes("--mock");
-const options = L.parseArgs(argv.filter((a) => a !== "--mock"), `${NAME}.mjs`);
+const options = L.parseArgs(argv, `${NAME}.mjs`);
 
-async function startRun(seqDir, runDir) {
-  if (!mock) {
-    // The mapper at the normal class: at its default (idle) it gets no CPU time while CTest
-    // runs another test beside this one, and the map would not grow during the stream
-    // (what this test watches on the page, not the mapper's scheduling).
-    // Sanitizer builds track several times slower: the stream plays slower by the same
-    // factor, so that the mapper still trains (and the map grows) while frames arrive.
-    const rate = L.TIME_SCALE > 1 ? ["--fps", String(30 / L.TIME_SCALE)] : [];
-    return L.start(options.mgso, ["run", seqDir, "--output", runDir, "--realtime", "--view", "--port", "0",
-      "--final-iterations", "0", "--set", "run.mapper_priority=normal", ...rate]);
-  }
-  await L.runToEnd(options.mgso, ["run", seqDir, "--output", runDir, "--final-iterations", "0"], 60000);
-  return L.start(process.execPath, [path.join(L.WEB_DIR, "dev_server.mjs"), runDir, "--port", "0",
-    "--dataset", seqDir, "--live", "10", "--exit-after-done"]);
+function startRun(seqDir, runDir) {
+  // The mapper at the normal class: at its default (idle) it gets no CPU time while CTest
+  // runs another test beside this one, and the map would not grow during the stream (what
+  // this test watches on the page, not the mapper's scheduling). Sanitizer builds track
+  // several times slower: the stream plays slower by the same factor, so that the mapper
+  // still trains (and the map grows) while frames arrive.
+  const rate = L.TIME_SCALE > 1 ? ["--fps", String(30 / L.TIME_SCALE)] : [];
+  return L.start(options.mgso, ["run", seqDir, "--output", runDir, "--realtime", "--view", "--port", "0",
+    "--final-iterations", "0", "--set", "run.mapper_priority=normal", ...rate]);
 }
 
 function sample(page) {
@@ -51,7 +44,7 @@ L.main(NAME, async () => {
   L.log(`mgso synth: ${synth.seconds} s`);
 
   await L.launchBrowser();
-  const run = await startRun(seqDir, runDir);
+  const run = startRun(seqDir, runDir);
   const runStart = Date.now();
   const { url } = await L.waitForViewerUrl(run, 30000);
   const origin = url.replace(/\/$/, "");
