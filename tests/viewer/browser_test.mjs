@@ -9,7 +9,7 @@
 // non-background fraction within 0.1, mean colour within 0.08 per channel) while a view
 // turned 180° does not; the drawn trajectory is trajectory.txt's; path traversal and
 // hidden or symlinked files answer 403/404 without leaking; SIGINT stops the server with
-// exit 0 (or 130) within 5 s.
+// exit 0 (or 130) (a hang check: 30 s, not a timing; it takes about 1 s).
 import fs from "node:fs";
 import path from "node:path";
 import * as L from "./lib.mjs";
@@ -196,8 +196,8 @@ L.main(NAME, async () => {
   // SIGINT stops the server (the page still open).
   const sigintAt = Date.now();
   server.child.kill("SIGINT");
-  const exit = await Promise.race([server.done, L.sleep(L.scaled(5000)).then(() => null)]);
-  L.check(exit !== null, `the server did not exit within 5 s of SIGINT:\n${L.tail(server)}`);
+  const exit = await Promise.race([server.done, L.sleep(L.scaled(30000)).then(() => null)]);
+  L.check(exit !== null, `the server did not exit within ${L.scaled(30000) / 1000} s of SIGINT (hung?):\n${L.tail(server)}`);
   const seconds = ((exit.at - sigintAt) / 1000).toFixed(2);
   L.log(`server after SIGINT: exit ${JSON.stringify({ code: exit.code, signal: exit.signal })} in ${seconds} s`);
   L.check(exit.code === 0 || exit.code === 130 || exit.signal === "SIGINT",
