@@ -7,11 +7,12 @@
 # docs/reliability.md. Arguments go to ctest (e.g. -L io, -R Ply); MGSO_TARGETS builds only
 # those targets (ctest then runs the tests of the binaries built), e.g.
 #   MGSO_TARGETS="mgso_io_test mgso_fuzz_test" scripts/sanitize_check.sh
-# The long synthetic-accuracy runs (OdometryAccuracy.*, PointCloudQuality.*: 300-frame
-# 640x480 sequences, ~2 min each in Release) take over 30 min each under the sanitizers on 2
-# cores; they are left out unless MGSO_SANITIZE_ALL=1 (then with a 2 h timeout per test).
-# Their code is what the shorter end-to-end runs (run, odometry, train, stop, viewer) and
-# the module tests execute, on smaller inputs.
+# Every test has a 30 min limit, but the synthetic-accuracy runs (OdometryAccuracy.*,
+# PointCloudQuality.*: 300-frame 640x480 sequences, ~1 min each in Release, up to 18 min
+# under the sanitizers on 2 quiet cores) have 2 h (SANITIZED_TIMEOUT in tests/CMakeLists.txt).
+# The whole suite takes about 45 min on 2 quiet cores. MGSO_SANITIZE_QUICK=1 leaves those
+# seven out (about 20 min): their code is what the shorter end-to-end runs and the module
+# tests execute, on smaller inputs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${MGSO_ASAN_BUILD_DIR:-build-asan}
@@ -32,10 +33,7 @@ export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:strict_string_checks=1:detec
 export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 EXCLUDE=()
-TIMEOUT=1800
-if [[ "${MGSO_SANITIZE_ALL:-0}" == 1 ]]; then
-  TIMEOUT=7200
-else
+if [[ "${MGSO_SANITIZE_QUICK:-0}" == 1 ]]; then
   EXCLUDE=(-E '^(OdometryAccuracy|PointCloudQuality)\.')
 fi
-ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure --timeout "$TIMEOUT" "${EXCLUDE[@]}" "$@"
+ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure --timeout 1800 "${EXCLUDE[@]}" "$@"

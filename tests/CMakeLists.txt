@@ -4,11 +4,17 @@ target_include_directories(mgso_e2e_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mgso_e2e_support PUBLIC mgso_testing PRIVATE mgso_compile_options)
 
 # COST: ctest -j starts the longest tests first (on a fresh build there are no measured
-# costs), so that they do not end the run alone.
+# costs), so that they do not end the run alone. SANITIZED_TIMEOUT: the CTest limit (s) of
+# each test in a sanitizer build (MGSO_ASAN, MGSO_TSAN), where it runs many times slower;
+# otherwise ctest's --timeout applies.
 function(mgso_add_e2e_test name)
-  cmake_parse_arguments(ARG "" "COST" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "COST;SANITIZED_TIMEOUT" "" ${ARGN})
   if(NOT ARG_COST)
     set(ARG_COST 10)
+  endif()
+  set(timeout_property "")
+  if(ARG_SANITIZED_TIMEOUT AND (MGSO_ASAN OR MGSO_TSAN))
+    set(timeout_property TIMEOUT ${ARG_SANITIZED_TIMEOUT})
   endif()
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE mgso_e2e_support GTest::gtest_main mgso_compile_options
@@ -18,14 +24,19 @@ function(mgso_add_e2e_test name)
   add_dependencies(${name} mgso)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS "e2e" ENVIRONMENT "${MGSO_TEST_ENVIRONMENT}"
-                                  FIXTURES_REQUIRED render_cache COST ${ARG_COST})
+                                  FIXTURES_REQUIRED render_cache COST ${ARG_COST}
+                                  ${timeout_property})
 endfunction()
 
 mgso_add_e2e_test(cli_test)
 mgso_add_e2e_test(info_test mgso::image)
 mgso_add_e2e_test(synth_reprojection_test mgso::io mgso::camera)
-mgso_add_e2e_test(odometry_accuracy_test mgso::synth mgso::system COST 200)
-mgso_add_e2e_test(point_cloud_quality_test mgso::synth mgso::system COST 100)
+# The 300-frame 640x480 accuracy runs: ~1 min each in Release, up to 18 min under ASan +
+# UBSan on 2 quiet cores (most of it rendering the sequence), more with the cores shared.
+mgso_add_e2e_test(odometry_accuracy_test mgso::synth mgso::system COST 200
+                  SANITIZED_TIMEOUT 7200)
+mgso_add_e2e_test(point_cloud_quality_test mgso::synth mgso::system COST 100
+                  SANITIZED_TIMEOUT 7200)
 mgso_add_e2e_test(odometry_command_test mgso::io)
 mgso_add_e2e_test(input_formats_test mgso::io mgso::camera opencv_core opencv_imgcodecs
                   opencv_videoio COST 20)
