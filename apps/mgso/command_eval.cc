@@ -173,40 +173,22 @@ void SaveFrame(const fs::path& dir, const eval::FrameQuality& q, const ImageRgb8
   // 3DGS's test layout (renders/ and gt/ with the same names): its metrics.py can be run on it.
   WriteImage(dir / "renders" / name, render);
   WriteImage(dir / "gt" / name, input);
-  char caption[128];
-  std::snprintf(caption, sizeof(caption), "frame %d: PSNR %.2f dB, SSIM %.3f", q.index, q.psnr,
-                q.ssim);
-  WriteImage(dir / "compare" / name, eval::RenderComparison(input, render, caption));
+  WriteImage(dir / "compare" / name, eval::RenderComparison(input, render, eval::RenderCaption(q)));
 }
 
 json RenderJson(const RenderArgs& args, const eval::RenderEvaluation& r, const eval::MapSize& size,
                 const std::string& poses) {
-  json frames = json::array();
-  for (const eval::FrameQuality& f : r.frames) {
-    frames.push_back({{"index", f.index},
-                      {"timestamp", f.timestamp},
-                      {"psnr_db", f.psnr},
-                      {"ssim", f.ssim},
-                      {"lpips", f.lpips ? json(*f.lpips) : json(nullptr)}});
-  }
-  return {{"dataset", args.dataset},
-          {"map", args.map},
-          {"poses", poses},
-          {"every", args.options.every},
-          {"scale", args.options.scale},
-          {"width", r.width},
-          {"height", r.height},
-          {"frames_on_stride", r.candidates},
-          {"frames_evaluated", r.frames.size()},
-          {"frames_without_pose", r.without_pose},
-          {"psnr_db", r.psnr},
-          {"ssim", r.ssim},
-          {"lpips", r.lpips ? json(*r.lpips) : json(nullptr)},
-          {"lpips_note", r.lpips_note},
-          {"gaussians", size.gaussians},
-          {"map_bytes", size.bytes},
-          {"map_mb", size.megabytes()},
-          {"frames", frames}};
+  json out = eval::RenderEvaluationJson(r);
+  out["dataset"] = args.dataset;
+  out["map"] = args.map;
+  out["poses"] = poses;
+  out["every"] = args.options.every;
+  out["scale"] = args.options.scale;
+  out["frames_on_stride"] = r.candidates;
+  out["gaussians"] = size.gaussians;
+  out["map_bytes"] = size.bytes;
+  out["map_mb"] = size.megabytes();
+  return out;
 }
 
 int RunRender(RenderArgs args) {

@@ -411,35 +411,18 @@ void RenderSection(io::Dataset& dataset, const splat::Gaussians& map,
     EvaluateRenders(
         dataset, map, poses, one, nullptr,
         [&](const FrameQuality& q, const ImageRgb8& render, const ImageRgb8& input) {
-          char caption[128];
-          std::snprintf(caption, sizeof(caption), "frame %d: PSNR %.2f dB, SSIM %.3f", q.index,
-                        q.psnr, q.ssim);
+          const std::string caption = RenderCaption(q);
           char name[64];
           std::snprintf(name, sizeof(name), "render_%06d.png", q.index);
           WriteFigure(folder, name, RenderComparison(input, render, caption), caption, doc);
         },
         exposures);
   }
-  json frames = json::array();
-  for (const FrameQuality& f : r.frames) {
-    frames.push_back({{"index", f.index},
-                      {"timestamp", f.timestamp},
-                      {"psnr_db", f.psnr},
-                      {"ssim", f.ssim},
-                      {"lpips", f.lpips ? json(*f.lpips) : json(nullptr)}});
-  }
-  (*report)["render"] = {{"poses", poses_name},
-                         {"every", options.render.every},
-                         {"scale", options.render.scale},
-                         {"width", r.width},
-                         {"height", r.height},
-                         {"frames_evaluated", r.frames.size()},
-                         {"frames_without_pose", r.without_pose},
-                         {"psnr_db", r.psnr},
-                         {"ssim", r.ssim},
-                         {"lpips", r.lpips ? json(*r.lpips) : json(nullptr)},
-                         {"lpips_note", r.lpips_note},
-                         {"frames", frames}};
+  json render = RenderEvaluationJson(r);
+  render["poses"] = poses_name;
+  render["every"] = options.render.every;
+  render["scale"] = options.render.scale;
+  (*report)["render"] = std::move(render);
 }
 
 void MapSection(const MapSize& size, Document* doc, json* report) {
@@ -615,6 +598,34 @@ ReportResult WriteReport(const fs::path& run_dir, const fs::path& output,
   io::WriteTextFileAtomic(result.html, html);
   io::WriteTextFileAtomic(result.json, report.dump(2) + "\n");
   return result;
+}
+
+json RenderEvaluationJson(const RenderEvaluation& evaluation) {
+  const auto lpips = [](const std::optional<double>& v) { return v ? json(*v) : json(nullptr); };
+  json frames = json::array();
+  for (const FrameQuality& f : evaluation.frames) {
+    frames.push_back({{"index", f.index},
+                      {"timestamp", f.timestamp},
+                      {"psnr_db", f.psnr},
+                      {"ssim", f.ssim},
+                      {"lpips", lpips(f.lpips)}});
+  }
+  return {{"width", evaluation.width},
+          {"height", evaluation.height},
+          {"frames_evaluated", evaluation.frames.size()},
+          {"frames_without_pose", evaluation.without_pose},
+          {"psnr_db", evaluation.psnr},
+          {"ssim", evaluation.ssim},
+          {"lpips", lpips(evaluation.lpips)},
+          {"lpips_note", evaluation.lpips_note},
+          {"frames", std::move(frames)}};
+}
+
+std::string RenderCaption(const FrameQuality& quality) {
+  char caption[128];
+  std::snprintf(caption, sizeof(caption), "frame %d: PSNR %.2f dB, SSIM %.3f", quality.index,
+                quality.psnr, quality.ssim);
+  return caption;
 }
 
 std::string FormatResultsTable(const std::vector<json>& summaries) {

@@ -66,6 +66,14 @@ struct ReportResult {
 ReportResult WriteReport(const std::filesystem::path& run_dir, const std::filesystem::path& output,
                          const ReportOptions& options);
 
+// A render evaluation as `mgso eval render --json` and report.json's "render" write it: the
+// image size, frames evaluated and without a pose, the means and each frame's PSNR, SSIM and
+// LPIPS (null when absent), and lpips_note.
+nlohmann::json RenderEvaluationJson(const RenderEvaluation& evaluation);
+
+// "frame 12: PSNR 31.20 dB, SSIM 0.912", the caption of a frame's comparison image.
+std::string RenderCaption(const FrameQuality& quality);
+
 // The paper-style table of report.json summaries: one row per run (sequence, PSNR, SSIM,
 // LPIPS, ATE RMSE in cm, map MB, Gaussians, fps), a mean row when there are several. Absent
 // values are '-'.
