@@ -101,6 +101,20 @@ void ExpectCompleteOutputs(const fs::path& out, int frames, TrackingBounds bound
   EXPECT_EQ(m["num_gaussians"].get<int>(), map.size());
   EXPECT_EQ(m["map_bytes"].get<std::uintmax_t>(), fs::file_size(out / "map.ply"));
   EXPECT_GT(m["mapping_iterations"].get<int>(), 0);
+  // Each iteration trains one keyframe: the uses of all keyframes add up to the iterations,
+  // those by the end of the stream to the iterations before the final ones.
+  const nlohmann::json& uses = m["mapping"]["keyframe_uses"];
+  ASSERT_TRUE(uses.is_array());
+  EXPECT_GE(uses.size(), keyframes.size() / 2);
+  int total_uses = 0, stream_uses = 0;
+  for (const nlohmann::json& k : uses) {
+    EXPECT_LE(k["stream_uses"].get<int>(), k["uses"].get<int>());
+    EXPECT_GE(k["timestamp"].get<double>(), 1.0);
+    total_uses += k["uses"].get<int>();
+    stream_uses += k["stream_uses"].get<int>();
+  }
+  EXPECT_EQ(total_uses, m["mapping_iterations"].get<int>());
+  EXPECT_EQ(stream_uses, m["mapping_iterations"].get<int>() - m["final_iterations"].get<int>());
   EXPECT_GT(m["tracking_fps"].get<double>(), 0.0);
   EXPECT_GT(m["wall_s"].get<double>(), 0.0);
   EXPECT_GT(m["peak_rss_mb"].get<double>(), 10.0);

@@ -72,6 +72,15 @@ void AddRunMetrics(const SlamRunResult& result, const SlamRunOptions& options,
   (*metrics)["wall_s"] = result.wall_s;
   (*metrics)["stream_s"] = result.stream_s;
   const mapping::MapperStats& ms = result.mapper_stats;
+  nlohmann::json keyframe_uses = nlohmann::json::array();
+  for (const KeyframeUses& k : result.keyframe_uses) {
+    keyframe_uses.push_back({{"segment", k.segment},
+                             {"keyframe_id", k.keyframe_id},
+                             {"frame_id", k.frame_id},
+                             {"timestamp", k.timestamp},
+                             {"stream_uses", k.stream_uses},
+                             {"uses", k.uses}});
+  }
   (*metrics)["mapping"] = {{"gaussians_seeded", ms.gaussians_seeded},
                            {"seeding_passes", ms.seeding_passes},
                            {"seeding_coalesced", ms.seeding_coalesced},
@@ -86,7 +95,8 @@ void AddRunMetrics(const SlamRunResult& result, const SlamRunOptions& options,
                            {"pruned", ms.pruned},
                            {"pose_updates", ms.pose_updates},
                            {"gaussians_moved", ms.gaussians_moved},
-                           {"iterations_per_level", ms.iterations_per_level}};
+                           {"iterations_per_level", ms.iterations_per_level},
+                           {"keyframe_uses", std::move(keyframe_uses)}};
   (*metrics)["timing"] = {{"odometry", system::TimingJson(result.odometry_timing)},
                           {"mapping", system::TimingJson(result.mapper_timing)}};
 }

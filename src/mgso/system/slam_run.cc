@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -124,15 +126,36 @@ std::string ProgressText(const SlamParts& parts, const MapperProgress& mapper, d
   return text;
 }
 
+namespace {
+
+// Every stored keyframe's uses so far, as stream and total uses.
+std::vector<KeyframeUses> CollectKeyframeUses(const mapping::Mapper& mapper) {
+  std::vector<KeyframeUses> uses;
+  for (int segment : mapper.segments()) {
+    for (int id : mapper.KeyframeIds(segment)) {
+      const std::optional<mapping::MapperKeyframeInfo> info = mapper.KeyframeInfo(segment, id);
+      if (!info) continue;
+      uses.push_back({segment, id, info->frame_id, info->timestamp, info->uses, info->uses});
+    }
+  }
+  return uses;
+}
+
+}  // namespace
+
 void RunFinalIterations(SlamParts& parts, int render_threads) {
   if (render_threads >= 0) parts.mapper.SetRenderThreads(render_threads);
   Stopwatch watch;
   mapping::Mapper& mapper = parts.mapper;
+  parts.result.keyframe_uses = CollectKeyframeUses(mapper);
   int& n = parts.result.final_iterations;
   for (n = 0; n < parts.config.run.final_iterations && !parts.Stopped(); ++n) {
     if (!mapper.TrainStep(mapper.output_segment())) break;
     parts.OfferLiveMap(mapper);
     parts.OfferLiveStats(0, mapper.iterations(), mapper.num_gaussians());
+  }
+  for (KeyframeUses& k : parts.result.keyframe_uses) {
+    if (const auto info = mapper.KeyframeInfo(k.segment, k.keyframe_id)) k.uses = info->uses;
   }
   parts.result.cpu.final_s = watch.ElapsedSeconds();
 }

@@ -175,6 +175,17 @@ struct ThreadCpu {
   double final_s = 0.0;    // the final iterations (wall time, every core)
 };
 
+// How often the mapper trained on a keyframe (mapping::MapperKeyframeInfo::uses): where the
+// iterations of a run went.
+struct KeyframeUses {
+  int segment = -1;
+  int keyframe_id = -1;
+  int frame_id = -1;
+  double timestamp = 0.0;
+  int stream_uses = 0;  // by the end of the stream (before the final iterations)
+  int uses = 0;         // in all
+};
+
 struct SlamRunResult {
   PinholeCamera camera;  // the undistorted pinhole the map was trained with
   std::vector<odometry::TrajectoryEntry> trajectory;  // every tracked frame, final poses
@@ -217,6 +228,7 @@ struct SlamRunResult {
   ThreadCpu cpu;
   LoadSheddingStats shedding;
   odometry::BackEndStats back_end;
+  std::vector<KeyframeUses> keyframe_uses;  // every stored keyframe, by segment, then id
 };
 
 // Validates the config (InputError). Reports progress (frames, keyframes, Gaussians,
