@@ -9,8 +9,8 @@
 //   tracking  a LiveFrame per frame it tracked (pose, and its undistorted colour image as a
 //             shared immutable image, no copy), a LiveStats at most every stats_period_s;
 //   mapping   a LiveMap (a copy of the current segment's map with its Gaussians' stable
-//             ids, mapping::Mapper::Ids) at most every map_period_s, copied only when the
-//             queue has room.
+//             ids, mapping::Mapper::Ids) at most every map_period_s; the copy is made before
+//             the offer (a few MB, once a period) and dropped when the queue is full.
 // The observer owns everything it takes out.
 
 #include <atomic>
