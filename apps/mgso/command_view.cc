@@ -26,13 +26,14 @@ struct ViewArgs {
 
 int RunViewCommand(const ViewArgs& args) {
   InterruptScope interrupt;
-  viewer::CheckRunFolder(args.run_dir);
+  viewer::RunData run = viewer::LoadRunFolder(args.run_dir);
   std::string why_not;
-  std::unique_ptr<viewer::InputFrames> frames = viewer::OpenRunDataset(args.run_dir, &why_not);
-  if (frames == nullptr) {
+  std::unique_ptr<viewer::InputFrames> frames = viewer::OpenRunDataset(run, &why_not);
+  if (frames != nullptr) {
+    viewer::AddInputFrames(*frames, &run);
+  } else {
     spdlog::warn("{}: input frames and ground truth not shown: {}", args.run_dir, why_not);
   }
-  viewer::RunData run = viewer::LoadRunFolder(args.run_dir, frames.get());
   viewer::ViewerState state(std::move(run), std::move(frames));
   viewer::ViewerServer server(state, ServerOptionsFrom(args.viewer, /*live=*/false));
   server.Start();

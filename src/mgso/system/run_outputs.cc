@@ -3,18 +3,36 @@
 #include <spdlog/fmt/fmt.h>
 
 #include "mgso/system/odometry_run.h"
+#include "mgso/util/error.h"
 
 namespace mgso::system {
+
+nlohmann::json CameraJson(const PinholeCamera& camera) {
+  return {{"width", camera.width}, {"height", camera.height}, {"fx", camera.fx},
+          {"fy", camera.fy},       {"cx", camera.cx},         {"cy", camera.cy}};
+}
+
+PinholeCamera ParseCameraJson(const nlohmann::json& c, const std::string& source) {
+  PinholeCamera camera;
+  try {
+    camera.width = c.at("width").get<int>();
+    camera.height = c.at("height").get<int>();
+    camera.fx = c.at("fx").get<double>();
+    camera.fy = c.at("fy").get<double>();
+    camera.cx = c.at("cx").get<double>();
+    camera.cy = c.at("cy").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source, std::string("malformed \"camera\": ") + e.what());
+  }
+  camera.Validate(source + " camera");
+  return camera;
+}
 
 void AddRunMetrics(const SlamRunResult& result, const SlamRunOptions& options,
                    const SlamConfig& config, const io::SequenceInfo& info, std::uintmax_t map_bytes,
                    nlohmann::json* metrics) {
   (*metrics)["format"] = info.format;
-  // The undistorted pinhole of the map (DSO's pixel convention): what renders of map.ply at
-  // the trajectory's poses need (mgso view).
-  (*metrics)["camera"] = {{"width", result.camera.width}, {"height", result.camera.height},
-                          {"fx", result.camera.fx},       {"fy", result.camera.fy},
-                          {"cx", result.camera.cx},       {"cy", result.camera.cy}};
+  (*metrics)["camera"] = CameraJson(result.camera);
   (*metrics)["realtime"] = options.realtime;
   (*metrics)["deterministic"] = options.deterministic;
   (*metrics)["interrupted"] = result.interrupted;

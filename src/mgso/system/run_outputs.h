@@ -10,10 +10,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mgso/camera/pinhole_camera.h"
 #include "mgso/io/dataset.h"
 #include "mgso/system/slam_run.h"
 
 namespace mgso::system {
+
+// metrics.json's "camera": the map's undistorted pinhole (width, height, fx, fy, cx, cy),
+// what renders of map.ply at the trajectory's poses need (mgso view).
+nlohmann::json CameraJson(const PinholeCamera& camera);
+// The inverse; InputError naming `source` for a malformed or invalid camera.
+PinholeCamera ParseCameraJson(const nlohmann::json& camera, const std::string& source);
 
 // Adds the result's fields to *metrics; map_bytes is map.ply's size on disk.
 void AddRunMetrics(const SlamRunResult& result, const SlamRunOptions& options,

@@ -5,8 +5,8 @@ pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 mgso_add_library(NAME viewer
   SRCS map_versions.cc served_files.cc run_data.cc viewer_state.cc viewer_server.cc
-  DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::io mgso::splat mgso::eval
-       mgso::system nlohmann_json::nlohmann_json
+  DEPS mgso::util mgso::geometry mgso::image mgso::camera mgso::io mgso::odometry mgso::splat
+       mgso::eval mgso::system nlohmann_json::nlohmann_json
   PRIVATE_DEPS PkgConfig::CPP_HTTPLIB)
 
 mgso_add_test(NAME viewer

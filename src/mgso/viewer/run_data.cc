@@ -3,17 +3,19 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
-#include "mgso/camera/undistorter.h"
 #include "mgso/eval/render_evaluation.h"
 #include "mgso/eval/trajectory_metrics.h"
 #include "mgso/io/config.h"
 #include "mgso/io/open_dataset.h"
 #include "mgso/io/trajectory.h"
+#include "mgso/odometry/front_end/frame_preparer.h"
 #include "mgso/splat/renderer.h"
 #include "mgso/splat/splat_ply.h"
+#include "mgso/system/run_outputs.h"
 #include "mgso/util/error.h"
 
 namespace mgso::viewer {
@@ -33,30 +35,46 @@ std::vector<PoseRecord> ReadPoses(const fs::path& path) {
 
 std::optional<PinholeCamera> CameraFromMetrics(const json& metrics, const fs::path& source) {
   if (!metrics.contains("camera") || !metrics["camera"].is_object()) return std::nullopt;
-  const json& c = metrics["camera"];
-  try {
-    PinholeCamera camera;
-    camera.width = c.at("width").get<int>();
-    camera.height = c.at("height").get<int>();
-    camera.fx = c.at("fx").get<double>();
-    camera.fy = c.at("fy").get<double>();
-    camera.cx = c.at("cx").get<double>();
-    camera.cy = c.at("cy").get<double>();
-    camera.Validate(source.string() + " camera");
-    return camera;
-  } catch (const json::exception& e) {
-    throw InputError(source.string(), std::string("malformed \"camera\": ") + e.what());
+  return system::ParseCameraJson(metrics["camera"], source.string());
+}
+
+template <class T>
+T MetricOr(const json& metrics, const char* key, T fallback) {
+  if (!metrics.contains(key)) return fallback;
+  const json& value = metrics[key];
+  if constexpr (std::is_same_v<T, double>) {
+    return value.is_number() ? value.get<double>() : fallback;
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return value.is_string() ? value.get<std::string>() : fallback;
+  } else {
+    return value.is_number_integer() ? value.get<T>() : fallback;
   }
+}
+
+// metrics.json into the run: as written, its camera, map segment, dataset and counts.
+void ReadMetrics(const fs::path& path, RunData* run) {
+  run->metrics_json = io::ReadTextFile(path);
+  const json metrics = json::parse(run->metrics_json, nullptr, false);
+  if (metrics.is_discarded() || !metrics.is_object()) {
+    throw InputError(path.string(), "is not a JSON object");
+  }
+  run->camera = CameraFromMetrics(metrics, path);
+  run->map_segment = MetricOr(metrics, "map_segment", 0);
+  run->dataset = MetricOr(metrics, "dataset", std::string());
+  run->stats.frames_read = MetricOr(metrics, "frames", 0);
+  run->stats.tracked = MetricOr(metrics, "tracked_frames", 0);
+  run->stats.dropped = MetricOr(metrics, "dropped_frames", 0);
+  run->stats.keyframes = MetricOr(metrics, "keyframes", 0);
+  run->stats.iterations = MetricOr(metrics, "mapping_iterations", 0);
+  run->stats.elapsed_s = MetricOr(metrics, "stream_s", 0.0);
 }
 
 }  // namespace
 
 InputFrames::InputFrames(const fs::path& dataset, const io::DatasetOptions& options)
-    : dataset_(io::OpenDataset(dataset, options)), gt_tolerance_s_(options.gt_tolerance_s) {
-  const io::SequenceInfo& info = dataset_->info();
-  undistorter_ = std::make_unique<Undistorter>(
-      info.calibration.input, info.calibration.output, Undistorter::Options{},
-      info.calibration_source.empty() ? info.path.string() : info.calibration_source);
+    : dataset_(io::OpenDataset(dataset, options)),
+      preparer_(std::make_unique<odometry::FramePreparer>(dataset_->info())),
+      gt_tolerance_s_(options.gt_tolerance_s) {
   const int size = dataset_->size().value_or(0);
   for (int i = 0; i < size; ++i) {
     if (const std::optional<io::FrameMetadata> meta = dataset_->PeekFrame(i)) {
@@ -68,81 +86,62 @@ InputFrames::InputFrames(const fs::path& dataset, const io::DatasetOptions& opti
 
 InputFrames::~InputFrames() = default;
 
-const PinholeCamera& InputFrames::camera() const { return undistorter_->output(); }
+const PinholeCamera& InputFrames::camera() const { return preparer_->camera(); }
 
 std::optional<ImageRgb8> InputFrames::FrameAt(double timestamp) {
   auto it = std::lower_bound(index_by_time_.begin(), index_by_time_.end(),
                              std::make_pair(timestamp - 1e-3, -1));
   if (it == index_by_time_.end() || std::abs(it->first - timestamp) > 1e-3) return std::nullopt;
   std::lock_guard lock(mutex_);
-  const io::Frame frame = dataset_->ReadFrame(it->second);
-  return undistorter_->Undistort(frame.rgb);
+  return preparer_->UndistortRgb(dataset_->ReadFrame(it->second));
 }
 
-std::unique_ptr<InputFrames> OpenRunDataset(const fs::path& dir, std::string* why_not) {
+std::unique_ptr<InputFrames> OpenRunDataset(const RunData& run, std::string* why_not) {
+  if (run.dataset.empty()) {
+    *why_not = fs::exists(run.dir / "metrics.json") ? "metrics.json names no dataset"
+                                                    : "the run has no metrics.json";
+    return nullptr;
+  }
   try {
-    const fs::path metrics_path = dir / "metrics.json";
-    if (!fs::exists(metrics_path)) {
-      *why_not = "the run has no metrics.json";
-      return nullptr;
-    }
-    const json metrics = json::parse(io::ReadTextFile(metrics_path), nullptr, false);
-    if (!metrics.is_object() || !metrics.contains("dataset") || !metrics["dataset"].is_string()) {
-      *why_not = "metrics.json names no dataset";
-      return nullptr;
-    }
-    const fs::path dataset = metrics["dataset"].get<std::string>();
     io::DatasetOptions options;
-    if (fs::exists(dir / "config.yaml")) {
-      io::ApplyOptionsYamlSubtree(io::ReadTextFile(dir / "config.yaml", kMaxSettingsFileBytes),
-                                  (dir / "config.yaml").string(), "dataset.", options);
+    const fs::path config = run.dir / "config.yaml";
+    if (fs::exists(config)) {
+      io::ApplyOptionsYamlSubtree(io::ReadTextFile(config, kMaxSettingsFileBytes), config.string(),
+                                  "dataset.", options);
     }
-    return std::make_unique<InputFrames>(dataset, options);
+    return std::make_unique<InputFrames>(run.dataset, options);
   } catch (const InputError& e) {
     *why_not = e.what();
     return nullptr;
   }
 }
 
-void CheckRunFolder(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "is not a run folder");
-  if (!fs::exists(dir / "trajectory.txt") && !fs::exists(dir / "map.ply")) {
-    throw InputError(dir.string(), "has no trajectory.txt or map.ply: not an mgso run folder");
-  }
+void AddInputFrames(const InputFrames& frames, RunData* run) {
+  if (!run->camera) run->camera = frames.camera();
+  run->ground_truth = AlignGroundTruth(frames.ground_truth(), run->estimate, run->map_segment,
+                                       frames.gt_tolerance_s());
 }
 
-RunData LoadRunFolder(const fs::path& dir, InputFrames* frames) {
-  CheckRunFolder(dir);
+RunData LoadRunFolder(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir.string(), "is not a run folder");
+  const bool has_trajectory = fs::exists(dir / "trajectory.txt");
+  const bool has_map = fs::exists(dir / "map.ply");
+  if (!has_trajectory && !has_map) {
+    throw InputError(dir.string(), "has no trajectory.txt or map.ply: not an mgso run folder");
+  }
   RunData run;
   run.dir = dir;
   run.title = fs::absolute(dir).lexically_normal().filename().string();
   if (run.title.empty())
     run.title = fs::absolute(dir).lexically_normal().parent_path().filename().string();
-  json metrics = json::object();
-  if (fs::exists(dir / "metrics.json")) {
-    run.metrics_json = io::ReadTextFile(dir / "metrics.json");
-    metrics = json::parse(run.metrics_json, nullptr, false);
-    if (metrics.is_discarded() || !metrics.is_object()) {
-      throw InputError((dir / "metrics.json").string(), "is not a JSON object");
-    }
-    run.camera = CameraFromMetrics(metrics, dir / "metrics.json");
-    if (metrics.contains("map_segment") && metrics["map_segment"].is_number_integer()) {
-      run.map_segment = metrics["map_segment"].get<int>();
-    }
-  }
-  if (!run.camera && frames != nullptr) run.camera = frames->camera();
-  const bool has_trajectory = fs::exists(dir / "trajectory.txt");
-  const bool has_map = fs::exists(dir / "map.ply");
+  if (fs::exists(dir / "metrics.json")) ReadMetrics(dir / "metrics.json", &run);
   if (has_trajectory) run.estimate = ReadPoses(dir / "trajectory.txt");
   if (fs::exists(dir / "keyframes.txt")) run.keyframes = ReadPoses(dir / "keyframes.txt");
   if (fs::exists(dir / "points.ply")) run.points = io::ReadPointCloudPly(dir / "points.ply");
   if (has_map)
     run.map = std::make_shared<const splat::Gaussians>(splat::ReadSplatPly(dir / "map.ply"));
-  if (frames != nullptr) {
-    run.ground_truth = AlignGroundTruth(frames->ground_truth(), run.estimate, run.map_segment,
-                                        frames->gt_tolerance_s());
-  }
+  run.stats.gaussians = run.map == nullptr ? 0 : run.map->size();
   return run;
 }
 
@@ -198,12 +197,6 @@ std::string PointsBinary(const std::vector<io::CloudPoint>& points) {
     out.append(record, 16);
   }
   return out;
-}
-
-json CameraJson(const std::optional<PinholeCamera>& camera) {
-  if (!camera) return nullptr;
-  return {{"width", camera->width}, {"height", camera->height}, {"fx", camera->fx},
-          {"fy", camera->fy},       {"cx", camera->cx},         {"cy", camera->cy}};
 }
 
 ImageRgb8 RenderView(const splat::Gaussians& map, const PinholeCamera& camera,

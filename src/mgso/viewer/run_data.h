@@ -20,9 +20,10 @@
 #include "mgso/io/dataset_options.h"
 #include "mgso/io/point_cloud_ply.h"
 #include "mgso/splat/gaussians.h"
+#include "mgso/system/live_updates.h"
 
-namespace mgso {
-class Undistorter;
+namespace mgso::odometry {
+class FramePreparer;
 }
 
 namespace mgso::viewer {
@@ -49,7 +50,7 @@ class InputFrames {
  private:
   std::mutex mutex_;
   std::unique_ptr<io::Dataset> dataset_;
-  std::unique_ptr<Undistorter> undistorter_;
+  std::unique_ptr<odometry::FramePreparer> preparer_;  // the run's undistortion
   std::vector<std::pair<double, int>> index_by_time_;  // sorted by time
   double gt_tolerance_s_ = 0.02;
 };
@@ -65,18 +66,20 @@ struct RunData {
   std::vector<io::CloudPoint> points;           // points.ply (every segment's)
   std::shared_ptr<const splat::Gaussians> map;  // map.ply; null without one
   std::string metrics_json = "{}";              // metrics.json as written
+  std::string dataset;                          // metrics.json's "dataset" (may be empty)
+  system::LiveStats stats;                      // the run's counts, from metrics.json
 };
 
-// InputError unless `dir` is a folder with a trajectory.txt or a map.ply.
-void CheckRunFolder(const std::filesystem::path& dir);
-// Reads a finished run's folder. Needs trajectory.txt or map.ply; every file present must
-// parse (InputError naming it). `frames` (may be null): the run's dataset, for the camera
-// when metrics.json has none, and the ground truth.
-RunData LoadRunFolder(const std::filesystem::path& dir, InputFrames* frames);
+// Reads a finished run's folder, metrics.json once. Needs a folder with trajectory.txt or
+// map.ply; every file present must parse (InputError naming it).
+RunData LoadRunFolder(const std::filesystem::path& dir);
 
-// The dataset a run folder was made from (metrics.json's "dataset", config.yaml's dataset
-// options), or null with the reason in *why_not.
-std::unique_ptr<InputFrames> OpenRunDataset(const std::filesystem::path& dir, std::string* why_not);
+// The dataset the run was made from (run.dataset, with config.yaml's dataset options), or
+// null with the reason in *why_not.
+std::unique_ptr<InputFrames> OpenRunDataset(const RunData& run, std::string* why_not);
+// What the run's dataset adds: the camera when metrics.json has none, and the ground truth
+// aligned to the map's segment.
+void AddInputFrames(const InputFrames& frames, RunData* run);
 
 // Ground truth poses aligned (Sim(3), Umeyama over the timestamps matched within
 // tolerance_s) onto the estimate's poses of `segment`; empty when fewer than 3 match or the
@@ -88,7 +91,6 @@ std::vector<PoseRecord> AlignGroundTruth(const std::vector<io::TimedPose>& groun
 // API encodings (docs/viewer_api.md).
 nlohmann::json PoseJson(const PoseRecord& pose);
 std::string PointsBinary(const std::vector<io::CloudPoint>& points);
-nlohmann::json CameraJson(const std::optional<PinholeCamera>& camera);
 
 // Our rasterizer's render of `map` from `world_from_cam` (one thread, black background).
 ImageRgb8 RenderView(const splat::Gaussians& map, const PinholeCamera& camera,

@@ -65,12 +65,18 @@ TEST(RunData, LoadsARunFolderAndNamesBrokenFiles) {
   testing::ScopedTempDir dir;
   const fs::path run = dir.path() / "run";
   fs::create_directories(run);
-  EXPECT_THROW(LoadRunFolder(run, nullptr), InputError);  // nothing of a run
-  EXPECT_THROW(LoadRunFolder(dir.path() / "missing", nullptr), InputError);
+  EXPECT_THROW(LoadRunFolder(run), InputError);  // nothing of a run
+  EXPECT_THROW(LoadRunFolder(dir.path() / "missing"), InputError);
   std::ofstream(run / "trajectory.txt") << "# segment 0\n1 0 0 0 0 0 0 1\n2 1 0 0 0 0 0 1\n";
   std::ofstream(run / "metrics.json")
-      << R"({"map_segment": 0, "camera": {"width": 64, "height": 48, "fx": 50, "fy": 50, "cx": 31.5, "cy": 23.5}})";
-  const RunData data = LoadRunFolder(run, nullptr);
+      << R"({"map_segment": 0, "camera": {"width": 64, "height": 48, "fx": 50, "fy": 50, "cx": 31.5, "cy": 23.5},)"
+      << R"( "dataset": "/data/seq", "frames": 12, "tracked_frames": 11, "mapping_iterations": 40, "stream_s": 0.4})";
+  const RunData data = LoadRunFolder(run);
+  EXPECT_EQ(data.dataset, "/data/seq");
+  EXPECT_EQ(data.stats.frames_read, 12);
+  EXPECT_EQ(data.stats.tracked, 11);
+  EXPECT_EQ(data.stats.iterations, 40);
+  EXPECT_DOUBLE_EQ(data.stats.elapsed_s, 0.4);
   EXPECT_EQ(data.title, "run");
   ASSERT_EQ(data.estimate.size(), 2u);
   EXPECT_EQ(data.estimate[1].world_from_cam.translation().x(), 1.0);
@@ -80,14 +86,14 @@ TEST(RunData, LoadsARunFolderAndNamesBrokenFiles) {
 
   std::ofstream(run / "metrics.json") << R"({"camera": {"width": "x"}})";
   try {
-    LoadRunFolder(run, nullptr);
+    LoadRunFolder(run);
     ADD_FAILURE() << "a malformed camera was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("metrics.json"), std::string::npos) << e.what();
   }
   std::ofstream(run / "metrics.json") << "{}";
   std::ofstream(run / "map.ply") << "ply\nformat ascii 1.0\nelement vertex 1\n";
-  EXPECT_THROW(LoadRunFolder(run, nullptr), InputError);
+  EXPECT_THROW(LoadRunFolder(run), InputError);
 }
 
 }  // namespace

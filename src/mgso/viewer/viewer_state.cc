@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <numeric>
-#include <type_traits>
 
 #include "mgso/image/image_io.h"
+#include "mgso/system/run_outputs.h"
 #include "mgso/util/thread_priority.h"
 
 namespace mgso::viewer {
@@ -16,17 +16,6 @@ std::vector<std::uint32_t> RowIds(int n) {
   std::vector<std::uint32_t> ids(static_cast<std::size_t>(n));
   std::iota(ids.begin(), ids.end(), 0u);
   return ids;
-}
-
-template <class T>
-T MetricOr(const json& metrics, const char* key, T fallback) {
-  if (!metrics.contains(key)) return fallback;
-  const json& value = metrics[key];
-  if constexpr (std::is_same_v<T, double>) {
-    return value.is_number() ? value.get<double>() : fallback;
-  } else {
-    return value.is_number_integer() ? value.get<T>() : fallback;
-  }
 }
 
 }  // namespace
@@ -43,20 +32,10 @@ ViewerState::ViewerState(RunData run, std::unique_ptr<InputFrames> frames)
       ground_truth_(std::move(run.ground_truth)),
       map_(std::move(run.map)),
       metrics_(std::move(run.metrics_json)),
+      stats_(run.stats),
       done_(true) {
   if (!run.points.empty()) points_ = PointsBinary(run.points);
   if (map_ != nullptr) map_versions_.Update(*map_, RowIds(map_->size()));
-  // A finished run's stats, from its metrics.
-  const json metrics = json::parse(metrics_, nullptr, false);
-  if (metrics.is_object()) {
-    stats_.frames_read = MetricOr(metrics, "frames", 0);
-    stats_.tracked = MetricOr(metrics, "tracked_frames", 0);
-    stats_.dropped = MetricOr(metrics, "dropped_frames", 0);
-    stats_.keyframes = MetricOr(metrics, "keyframes", 0);
-    stats_.iterations = MetricOr(metrics, "mapping_iterations", 0);
-    stats_.elapsed_s = MetricOr(metrics, "stream_s", 0.0);
-  }
-  stats_.gaussians = map_ == nullptr ? 0 : map_->size();
 }
 
 ViewerState::ViewerState(std::filesystem::path run_dir, std::string title,
@@ -122,7 +101,7 @@ json ViewerState::Info() const {
   std::lock_guard lock(mutex_);
   return {{"mode", mode_ == Mode::kRun ? "run" : "live"},
           {"title", title_},
-          {"camera", CameraJson(camera_)},
+          {"camera", camera_ ? system::CameraJson(*camera_) : json(nullptr)},
           {"map_segment", map_segment_},
           {"has_map", map_ != nullptr},
           {"has_points", points_.has_value()},

@@ -47,7 +47,7 @@ FramePreparer::FramePreparer(const io::SequenceInfo& info)
   }
 }
 
-PreparedFrame FramePreparer::Prepare(const io::Frame& frame) const {
+void FramePreparer::CheckSize(const io::Frame& frame) const {
   const Camera& input = undistorter_.input();
   if (!frame.rgb.SameSize(input.width, input.height)) {
     throw InputError(frame.source, "image is " + std::to_string(frame.rgb.width()) + "x" +
@@ -55,23 +55,27 @@ PreparedFrame FramePreparer::Prepare(const io::Frame& frame) const {
                                        std::to_string(input.width) + "x" +
                                        std::to_string(input.height));
   }
+}
+
+ImageRgb8 FramePreparer::UndistortRgb(const io::Frame& frame) const {
+  CheckSize(frame);
+  return undistorter_.is_identity() ? frame.rgb : undistorter_.Undistort(frame.rgb);
+}
+
+PreparedFrame FramePreparer::Prepare(const io::Frame& frame) const {
   PreparedFrame prepared;
   prepared.id = frame.index;
   prepared.timestamp = frame.timestamp;
   prepared.has_exposure = frame.exposure_ms.has_value();
   prepared.exposure = frame.exposure_ms.value_or(1.0);
   prepared.world_from_cam = frame.world_from_cam;
+  prepared.rgb = UndistortRgb(frame);
 
   // Photometric correction works on the raw 8-bit values (the response is a table over
   // them), before undistortion, as DSO does.
   ImageF intensity = photometrically_calibrated() ? photometric_.Correct(RgbToGrayU8(frame.rgb))
                                                   : RgbToGray(frame.rgb);
-  if (undistorter_.is_identity()) {
-    prepared.rgb = frame.rgb;
-  } else {
-    intensity = undistorter_.Undistort(intensity);
-    prepared.rgb = undistorter_.Undistort(frame.rgb);
-  }
+  if (!undistorter_.is_identity()) intensity = undistorter_.Undistort(intensity);
   prepared.pyramid = BuildFramePyramid(intensity, undistorter_.output(), 0,
                                        gradient_weight_.empty() ? nullptr : &gradient_weight_);
   return prepared;

@@ -20,6 +20,9 @@ class FramePreparer {
 
   // InputError naming the frame's file if the image has the wrong size.
   PreparedFrame Prepare(const io::Frame& frame) const;
+  // The frame's colour image undistorted to camera(), as Prepare keeps it for the mapper
+  // (same errors).
+  ImageRgb8 UndistortRgb(const io::Frame& frame) const;
 
   const PinholeCamera& camera() const { return undistorter_.output(); }
   const Undistorter& undistorter() const { return undistorter_; }
@@ -28,6 +31,8 @@ class FramePreparer {
   }
 
  private:
+  void CheckSize(const io::Frame& frame) const;  // InputError: not the input camera's size
+
   Undistorter undistorter_;
   PhotometricCalibration photometric_;
   std::vector<float> gradient_weight_;  // B'(I) per intensity when a response is known
