@@ -13,7 +13,7 @@
 import fs from "node:fs";
 import path from "node:path";
 import * as L from "./lib.mjs";
-import { agree, describe, imageStatistics, pixelDifference } from "./compare.mjs";
+import { agree, decodeImages, describe, imageStatistics, pixelDifference } from "./compare.mjs";
 
 const NAME = "browser_test";
 const argv = process.argv.slice(2);
@@ -167,8 +167,9 @@ L.main(NAME, async () => {
   const renderUrl = `/api/frames/${k}/render.png`;
   const renderAnswer = await L.rawGet(port, renderUrl);
   L.check(renderAnswer.status === 200, `GET ${renderUrl}: ${renderAnswer.status}`);
-  const [canvasStats, awayStats, renderStats] = await imageStatistics(page,
+  const [canvasImage, awayImage, renderImage] = await decodeImages(page,
     [`data:image/png;base64,${matching.png}`, `data:image/png;base64,${away.png}`, renderUrl]);
+  const [canvasStats, awayStats, renderStats] = [canvasImage, awayImage, renderImage].map(imageStatistics);
   fs.writeFileSync(path.join(options.work, `canvas_pose${k}.png`), Buffer.from(matching.png, "base64"));
   fs.writeFileSync(path.join(options.work, `canvas_pose${k}_turned180.png`), Buffer.from(away.png, "base64"));
   fs.writeFileSync(path.join(options.work, `render_pose${k}.png`), renderAnswer.body);
@@ -178,7 +179,7 @@ L.main(NAME, async () => {
   L.log(`pose ${k}: render.png     ${describe(renderStats)}`);
   L.log(`pose ${k}: canvas         ${describe(canvasStats)} (setView ${matching.seconds.toFixed(1)} s): ${fmt(same)}`);
   L.log(`pose ${k}: canvas, 180°   ${describe(awayStats)} (setView ${away.seconds.toFixed(1)} s): ${fmt(other)}`);
-  const pixels = await pixelDifference(page, `data:image/png;base64,${matching.png}`, renderUrl);
+  const pixels = pixelDifference(canvasImage, renderImage);
   if (pixels) {
     L.log(`pose ${k}: canvas vs render.png per pixel: mean |difference| [${pixels.meanAbs.map((d) => d.toFixed(4)).join(", ")}], PSNR ${pixels.psnr.toFixed(2)} dB (reported, not checked)`);
   }
