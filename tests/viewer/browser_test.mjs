@@ -189,6 +189,23 @@ L.main(NAME, async () => {
   L.check(same.match, `the canvas at pose ${k} does not match render.png: ${fmt(same)} (tolerances 0.1 and 0.08)`);
   L.check(!other.match, `the canvas turned 180° at pose ${k} matches render.png too (${fmt(other)}): the comparison cannot tell views apart`);
 
+  // The run's dataset is found and read: the input frame at pose k, undistorted as it was
+  // tracked, has the render's size and looks like the render of the map trained on it; and
+  // the ground truth is there.
+  const info = JSON.parse((await L.rawGet(port, "/api/info")).body.toString("utf8"));
+  L.check(info.has_input_frames && info.has_ground_truth,
+    `/api/info: has_input_frames ${info.has_input_frames}, has_ground_truth ${info.has_ground_truth}`);
+  const inputUrl = `/api/frames/${k}/input.png`;
+  const inputAnswer = await L.rawGet(port, inputUrl);
+  L.check(inputAnswer.status === 200, `GET ${inputUrl}: ${inputAnswer.status}`);
+  const [inputImage, firstInputImage] = await decodeImages(page, [inputUrl, "/api/frames/0/input.png"]);
+  const inputVsRender = pixelDifference(inputImage, renderImage);
+  L.check(inputVsRender !== null, `the input frame is ${inputImage.width}x${inputImage.height}, the render ${renderImage.width}x${renderImage.height}`);
+  const firstVsRender = pixelDifference(firstInputImage, renderImage);
+  L.log(`pose ${k}: render.png vs input.png ${inputVsRender.psnr.toFixed(2)} dB, vs the first frame's input ${firstVsRender.psnr.toFixed(2)} dB`);
+  L.check(inputVsRender.psnr > 18 && inputVsRender.psnr > firstVsRender.psnr + 3,
+    `the render at pose ${k} does not look like its input frame more than like the first one (${inputVsRender.psnr.toFixed(2)} against ${firstVsRender.psnr.toFixed(2)} dB)`);
+
   const connection = await page.evaluate(() => document.getElementById("connection")?.dataset.state);
   L.log(`connection state: ${connection}`);
   L.check(connection === "finished", `the header shows "${connection}", expected "finished" (a finished run's /api/events sends done)`);
